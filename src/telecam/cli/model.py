@@ -1,0 +1,167 @@
+"""``telecam train | evaluate | cv | predict``: the viewpoint prediction model's commands."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import replace
+from typing import Any
+
+from telecam.data.jsonl import read_sequences
+from telecam.data.record import ControlSequence
+from telecam.data.state import ManipulationState
+from telecam.errors import DataError
+from telecam.model.config import VARIANTS, ModelConfig
+from telecam.training.config import TrainConfig
+
+__all__ = ["load_sequences", "register"]
+
+
+def load_sequences(path: str, skip_invalid: bool) -> list[ControlSequence]:
+    """Read a JSONL file; with ``skip_invalid`` report (on stderr) how many records were skipped."""
+    result = read_sequences(path, skip_invalid=skip_invalid)
+    if result.skipped:
+        print(f"skipped {len(result.skipped)} invalid record(s); first: {result.skipped[0]}", file=sys.stderr)
+    if not result.sequences:
+        raise DataError("no valid sequences", where=path)
+    return result.sequences
+
+
+def _data_args(p: argparse.ArgumentParser, required: bool = True) -> None:
+    p.add_argument("--data", required=required, metavar="FILE.jsonl", help="telecam-sequence v1 records")
+    p.add_argument(
+        "--skip-invalid", action="store_true", help="skip bad records (and say how many) instead of stopping"
+    )
+
+
+def _train_args(p: argparse.ArgumentParser) -> None:
+    d = TrainConfig()
+    p.add_argument("--epochs", type=int, default=d.epochs)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--batch-size", type=int, default=d.batch_size, help="sequences per step")
+    p.add_argument("--candidates", type=int, default=d.candidates, help="sampled candidates per sequence and step")
+    p.add_argument("--lr", type=float, default=d.lr)
+    p.add_argument("--fp32", action="store_true", help="train in float32 instead of bfloat16 autocast")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _train_config(args: argparse.Namespace) -> TrainConfig:
+    return TrainConfig(
+        epochs=args.epochs, batch_size=args.batch_size, candidates=args.candidates, lr=args.lr,
+        lr_final=min(TrainConfig().lr_final, args.lr), seed=args.seed, bf16=not args.fp32, progress=not args.quiet,
+    )  # fmt: skip
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("train", help="train a viewpoint prediction model")
+    _data_args(p, required=False)
+    p.add_argument("--db", metavar="FILE", help="train on the records of a station database instead of --data")
+    p.add_argument("--variant", choices=VARIANTS, default="contrastive-2s")
+    _train_args(p)
+    p.add_argument("--out", required=True, metavar="DIR", help="checkpoint folder to write")
+    p.set_defaults(func=cmd_train)
+
+    p = sub.add_parser("evaluate", help="prediction error of a model on records (Table 1's measures)")
+    p.add_argument("--model", required=True, metavar="DIR")
+    _data_args(p)
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_evaluate)
+
+    p = sub.add_parser("cv", help="k-fold cross-validation of the three variants (Table 1)")
+    _data_args(p)
+    p.add_argument("--folds", type=int, default=5)
+    _train_args(p)
+    p.add_argument("--variants", nargs="+", choices=VARIANTS, default=list(VARIANTS))
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_cv)
+
+    p = sub.add_parser("predict", help="the best views for each record's state, one JSON line per record")
+    p.add_argument("--model", required=True, metavar="DIR")
+    _data_args(p)
+    p.add_argument("--top-k", type=int, default=1)
+    p.add_argument("--json", action="store_true", help="JSON lines (the default; kept for symmetry)")
+    p.set_defaults(func=cmd_predict)
+
+
+def _records(args: argparse.Namespace) -> list[ControlSequence]:
+    if getattr(args, "db", None):
+        from telecam.data.sqlite import SequenceStore
+
+        with SequenceStore(args.db, readonly=True) as store:
+            seqs = store.sequences()
+        if not seqs:
+            raise DataError("no recorded sequences", where=args.db)
+        return seqs
+    if not args.data:
+        raise DataError("give --data FILE.jsonl or --db FILE")
+    return load_sequences(args.data, args.skip_invalid)
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    from telecam.model.checkpoint import save_checkpoint
+    from telecam.training import distributed
+    from telecam.training.dataset import TrainingSet
+    from telecam.training.loop import train_network
+
+    seqs = _records(args)
+    tcfg = _train_config(args)
+    mcfg = ModelConfig(variant=args.variant)
+    distributed.start_distributed()
+    try:
+        rank, world = distributed.rank_and_world()
+        net = train_network(TrainingSet.build(seqs, mcfg), mcfg, replace(tcfg, progress=tcfg.progress and rank == 0))
+        agree = distributed.replicas_agree(net)
+        if rank == 0:
+            info = {"train": tcfg.to_json(), "sequences": len(seqs), "data": args.data or args.db, "version": 0,
+                    "world_size": world, "replicas_agree": agree}  # fmt: skip
+            out = save_checkpoint(args.out, net, mcfg, info)
+            print(f"trained {args.variant} on {len(seqs)} sequences ({world} process(es)) -> {out}")
+    finally:
+        distributed.finish_distributed()
+    return 0
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    from telecam.model.checkpoint import load_checkpoint
+    from telecam.training.dataset import TrainingSet
+    from telecam.training.evaluate import evaluate_network, summarize
+    from telecam.training.report import format_table
+
+    net, cfg, _ = load_checkpoint(args.model)
+    seqs = load_sequences(args.data, args.skip_invalid)
+    result = summarize(evaluate_network(net, cfg, TrainingSet.build(seqs, cfg)))
+    print(json.dumps(result) if args.json else format_table({cfg.variant: result}))
+    return 0
+
+
+def cmd_cv(args: argparse.Namespace) -> int:
+    from telecam.training.cv import cross_validate
+    from telecam.training.report import format_table
+
+    seqs = load_sequences(args.data, args.skip_invalid)
+    tcfg = replace(_train_config(args), progress=False)
+    result: dict[str, Any] = cross_validate(seqs, folds=args.folds, seed=args.seed, variants=args.variants,
+                                            train_config=tcfg, progress=not args.quiet)  # fmt: skip
+    print(json.dumps(result) if args.json else format_table(result))
+    return 0
+
+
+def cmd_predict(args: argparse.Namespace) -> int:
+    from telecam.model.predictor import ViewpointPredictor
+
+    predictor = ViewpointPredictor.load(args.model)
+    if args.top_k < 1:
+        raise DataError(f"--top-k must be >= 1, got {args.top_k}")
+    for seq in load_sequences(args.data, args.skip_invalid):
+        views = predictor.predict(ManipulationState.of(seq), args.top_k)
+        row = {
+            "id": seq.id,
+            "views": [
+                {"theta": round(v.view.degrees[0], 3), "phi": round(v.view.degrees[1], 3),
+                 "position": [round(float(x), 6) for x in v.position], "score": round(v.score, 6)}
+                for v in views
+            ],
+        }  # fmt: skip
+        print(json.dumps(row))
+    return 0

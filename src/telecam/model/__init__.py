@@ -1,0 +1,1 @@
+"""The viewpoint prediction model F, its motion encoder E, the regression baseline, checkpoints."""

@@ -1,0 +1,114 @@
+"""The model's inputs: the state and the candidates in the target's canonical local frame.
+
+All inputs are expressed in the target frame chosen by
+:func:`telecam.geometry.symmetry.canonical_frame` (the equivalent frame in which the
+current view's azimuth lies in ``[-pi/n, pi/n)``), so symmetric states share inputs and
+a prediction needs one pass. Scales make every feature O(1).
+
+State features (``STATE_DIM``): current view direction (3), radius offset (1), gripper
+position (3), gripper yaw as ``sin 2psi, cos 2psi`` (the parallel gripper is symmetric
+under a half turn) (2), opening (1), task one-hot (2).
+Motion features (``history_steps x 4``): the gripper's displacement from its current
+pose at ``history_steps`` times evenly spread over the last ``history_s`` seconds, in
+the frame (3, in units of ``MOTION_SCALE_M``), and its yaw change (1, radians).
+Candidate features (``CANDIDATE_DIM``): direction (3) and cosine to the current view (1).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from telecam.data.state import ManipulationState
+from telecam.geometry.rotations import quat_to_yaw
+from telecam.geometry.spherical import DEFAULT_RADIUS_M, unit
+from telecam.geometry.symmetry import canonical_frame
+
+__all__ = ["CANDIDATE_DIM", "STATE_DIM", "EncodedState", "encode_candidates", "encode_state", "motion_dim"]
+
+STATE_DIM = 12
+CANDIDATE_DIM = 4
+POSITION_SCALE_M = 0.1
+MOTION_SCALE_M = 0.05
+RADIUS_SCALE_M = 0.1
+OPENING_SCALE_M = 0.085
+TASK_INDEX = {"pick": 0, "place": 1}
+
+F32 = NDArray[np.float32]
+
+
+def motion_dim(history_steps: int) -> int:
+    """Width of the motion features for ``history_steps`` resampled poses."""
+    return 4 * history_steps
+
+
+@dataclass(frozen=True, eq=False)
+class EncodedState:
+    """One state's inputs. ``frame``: local-to-world rotation ``(3, 3)``; ``state`` ``(STATE_DIM,)``;
+    ``motion`` ``(4 * history_steps,)``; ``view`` the current view's local unit direction ``(3,)``."""
+
+    frame: NDArray[np.float64]
+    state: F32
+    motion: F32
+    view: NDArray[np.float64]
+
+
+def encode_state(s: ManipulationState, history_s: float, history_steps: int) -> EncodedState:
+    """The model inputs for one state (see the module docstring for the layout)."""
+    offset = s.view_offset
+    frame = canonical_frame(s.target.quaternion, s.target.symmetry, offset)
+    frame_yaw = float(np.arctan2(frame[1, 0], frame[0, 0]))
+    view = frame.T @ unit(offset)
+    radius = float(np.linalg.norm(offset))
+    g_local = frame.T @ (s.gripper.position - s.target.position)
+    psi = float(quat_to_yaw(s.gripper.quaternion)) - frame_yaw
+    task = np.zeros(2)
+    task[TASK_INDEX[s.task]] = 1.0
+    state = np.concatenate(
+        [
+            view,
+            [(radius - DEFAULT_RADIUS_M) / RADIUS_SCALE_M],
+            g_local / POSITION_SCALE_M,
+            [np.sin(2 * psi), np.cos(2 * psi)],
+            [s.gripper.opening / OPENING_SCALE_M],
+            task,
+        ]
+    )
+    return EncodedState(frame, state.astype(np.float32), _motion(s, frame, history_s, history_steps), view)
+
+
+def _motion(s: ManipulationState, frame: NDArray[np.float64], history_s: float, steps: int) -> F32:
+    h = s.history
+    if len(h) == 0:
+        return np.zeros(4 * steps, dtype=np.float32)
+    times = -history_s + history_s * np.arange(steps) / steps  # oldest first, excluding t = 0
+    p0 = s.gripper.position
+    # the history, then the current pose at t = 0: rows [t, x, y, z, yaw]
+    rows = np.empty((len(h) + 1, 5))
+    rows[:-1, :4] = h[:, :4]
+    rows[:-1, 4] = quat_to_yaw(h[:, 4:8])
+    rows[-1, 0], rows[-1, 1:4], rows[-1, 4] = 0.0, p0, quat_to_yaw(s.gripper.quaternion)
+    if rows[-2, 0] >= 0.0:  # the history already ends at t = 0
+        rows = rows[:-1]
+    if len(rows) < 2:
+        return np.zeros(4 * steps, dtype=np.float32)
+    rows[:, 4] = np.unwrap(rows[:, 4])
+    rows[:, 1:] -= rows[-1, 1:]
+    # piecewise-linear resampling of all four channels at once
+    j = np.clip(np.searchsorted(rows[:, 0], times, side="right"), 1, len(rows) - 1)
+    t0, t1 = rows[j - 1, 0], rows[j, 0]
+    w = np.clip((times - t0) / np.where(t1 > t0, t1 - t0, 1.0), 0.0, 1.0)[:, None]
+    v = rows[j - 1, 1:] * (1 - w) + rows[j, 1:] * w
+    v = np.where((times < rows[0, 0])[:, None], rows[0, 1:], v)
+    out = np.empty((steps, 4))
+    out[:, :3] = v[:, :3] @ frame / MOTION_SCALE_M  # rows: frame.T @ (p - p0)
+    out[:, 3] = v[:, 3]
+    return out.ravel().astype(np.float32)
+
+
+def encode_candidates(frame: NDArray[np.float64], directions: NDArray[np.float64], view: NDArray[np.float64]) -> F32:
+    """Candidate features ``(N, CANDIDATE_DIM)`` for world directions ``(N, 3)`` in ``frame``."""
+    local = directions @ frame  # rows: frame.T @ d
+    return np.concatenate([local, (local @ view)[:, None]], axis=1).astype(np.float32)

@@ -1,0 +1,82 @@
+"""The serving side of the model: one state in, the ranked feasible views out."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+
+from telecam.data.state import ManipulationState
+from telecam.geometry.candidates import CandidateSet
+from telecam.geometry.spherical import Viewpoint
+from telecam.model.api import ScoredView
+from telecam.model.checkpoint import load_checkpoint
+from telecam.model.config import ModelConfig
+from telecam.model.features import encode_candidates, encode_state
+from telecam.model.network import ViewpointScorer
+
+__all__ = ["ViewpointPredictor"]
+
+
+class ViewpointPredictor:
+    """Scores the feasible candidates of a state with a trained network (implements
+    :class:`telecam.model.api.Predictor`).
+
+    Inference runs in bfloat16 when ``bf16`` (AMX on CPUs that have it): the argmax is what
+    matters, and bfloat16 keeps the paper's 3 x 512 MLP within a millisecond per request.
+    """
+
+    def __init__(self, network: nn.Module, config: ModelConfig, *, bf16: bool = True, version: int = 0) -> None:
+        self.config = config
+        self.version = version
+        self.candidates = CandidateSet(config.n_sphere, config.region)
+        self._dirs = self.candidates.directions
+        self.network = network.float().eval()
+        # The 3 x 512 trunk holds nearly all the work: it runs in bfloat16; the small state
+        # and candidate layers stay in float32 (cheaper there than converting).
+        self._dtype = torch.bfloat16 if bf16 else torch.float32
+        self._trunk = copy.deepcopy(network.trunk).to(self._dtype) if isinstance(network, ViewpointScorer) else None
+
+    @classmethod
+    def load(cls, path: str | Path, *, bf16: bool = True) -> ViewpointPredictor:
+        network, config, info = load_checkpoint(path)
+        return cls(network, config, bf16=bf16, version=int(info.get("version", 0)))
+
+    @torch.inference_mode()
+    def logits(self, state: ManipulationState) -> np.ndarray:
+        """Raw scores (before the sigmoid) of every feasible candidate ``(N,)``, in ``self.candidates`` order.
+
+        For the regression baseline: the cosine similarity to its predicted view.
+        """
+        enc = encode_state(state, self.config.history_s, self.config.history_steps)
+        s = torch.from_numpy(enc.state)[None]
+        m = torch.from_numpy(enc.motion)[None]
+        net = self.network
+        if isinstance(net, ViewpointScorer) and self._trunk is not None:
+            c = torch.from_numpy(encode_candidates(enc.frame, self._dirs, enc.view))
+            h = torch.relu(net.candidate_in(c) + net.state_features(s, m))
+            return self._trunk(h.to(self._dtype)).float().squeeze(-1).numpy()
+        local = net(s, m)[0].double().numpy()
+        return self._dirs @ self.config.region.project(enc.frame @ local)
+
+    def scores(self, state: ManipulationState) -> np.ndarray:
+        """Scores in ``[0, 1]`` of every feasible candidate ``(N,)`` (see :meth:`logits`)."""
+        z = self.logits(state)
+        return 0.5 * (1.0 + z) if self._trunk is None else 1.0 / (1.0 + np.exp(-z))
+
+    def predict(self, state: ManipulationState, top_k: int = 1) -> list[ScoredView]:
+        """The ``top_k`` best feasible views, best first."""
+        z = self.logits(state)
+        k = max(1, min(int(top_k), len(z)))
+        best = np.argpartition(-z, k - 1)[:k] if k < len(z) else np.arange(len(z))
+        best = best[np.argsort(-z[best], kind="stable")]
+        p = 0.5 * (1.0 + z[best]) if self._trunk is None else 1.0 / (1.0 + np.exp(-z[best]))
+        r = self.config.region.radius
+        out = []
+        for i, score in zip(best, p, strict=True):
+            view = Viewpoint(float(self.candidates.theta[i]), float(self.candidates.phi[i]), r)
+            out.append(ScoredView(view, view.position(state.target.position), float(score)))
+        return out

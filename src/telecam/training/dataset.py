@@ -1,0 +1,82 @@
+"""Sequences turned into the tensors training needs, computed once per data set."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from telecam.data.record import ControlSequence
+from telecam.data.state import ManipulationState
+from telecam.errors import DataError
+from telecam.geometry.candidates import CandidateSet
+from telecam.geometry.spherical import unit
+from telecam.model.config import ModelConfig
+from telecam.model.features import encode_candidates, encode_state
+from telecam.training.labels import contrastive_labels
+
+__all__ = ["TrainingSet"]
+
+
+@dataclass(frozen=True, eq=False)
+class TrainingSet:
+    """``S`` sequences over the ``N`` feasible candidates.
+
+    ``state`` ``(S, STATE_DIM)``, ``motion`` ``(S, 4T)``, ``candidates`` ``(S, N, C)`` (local
+    features), ``target``/``weight`` ``(S, N)``, ``seen`` ``(S, N)`` bool, ``final_local``
+    ``(S, 3)`` (tau_K in the canonical frame, for regression), ``success`` ``(S,)`` bool,
+    ``frame`` ``(S, 3, 3)`` the canonical local-to-world rotations, ``final`` ``(S, 3)`` tau_K's
+    world direction; ``directions`` ``(N, 3)`` the world candidate directions.
+    """
+
+    state: torch.Tensor
+    motion: torch.Tensor
+    candidates: torch.Tensor
+    target: torch.Tensor
+    weight: torch.Tensor
+    seen: torch.Tensor
+    final_local: torch.Tensor
+    success: torch.Tensor
+    frame: torch.Tensor
+    final: torch.Tensor
+    directions: torch.Tensor
+
+    def __len__(self) -> int:
+        return int(self.state.shape[0])
+
+    @classmethod
+    def build(cls, sequences: Sequence[ControlSequence], config: ModelConfig) -> TrainingSet:
+        cands = CandidateSet(config.n_sphere, config.region)
+        dirs = cands.directions
+        rows = []
+        for seq in sequences:
+            enc = encode_state(ManipulationState.of(seq), config.history_s, config.history_steps)
+            lab = contrastive_labels(seq, dirs)
+            rows.append(
+                (
+                    enc.state,
+                    enc.motion,
+                    encode_candidates(enc.frame, dirs, enc.view),
+                    lab.target,
+                    lab.weight,
+                    lab.seen,
+                    (enc.frame.T @ unit(seq.final_offset)).astype(np.float32),
+                    seq.success,
+                    enc.frame,
+                    unit(seq.final_offset),
+                )
+            )
+        if not rows:
+            raise DataError("no sequences to train or evaluate on")
+        cols = list(zip(*rows, strict=True))
+        t = [torch.from_numpy(np.stack(c)) for c in cols]
+        t[7] = torch.tensor(np.asarray(cols[7], dtype=bool))
+        names = [f for f in cls.__dataclass_fields__ if f != "directions"]
+        return cls(**dict(zip(names, t, strict=True)), directions=torch.from_numpy(dirs))
+
+    def subset(self, index: torch.Tensor) -> TrainingSet:
+        """The sequences at ``index`` (the candidates are shared)."""
+        fields = [f for f in self.__dataclass_fields__ if f != "directions"]
+        return TrainingSet(**{f: getattr(self, f)[index] for f in fields}, directions=self.directions)

@@ -1,0 +1,86 @@
+"""Tiny end-to-end runs of the real CLI: generate, train, predict, evaluate, cv."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from telecam.cli import main
+
+FAST = ["--epochs", "2", "--quiet"]
+
+
+@pytest.fixture(scope="module")
+def data(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("cli") / "demo.jsonl"
+    assert main(["generate", "--n", "60", "--seed", "3", "--out", str(path)]) == 0
+    return path
+
+
+@pytest.fixture(scope="module")
+def model(data: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("model")
+    assert main(["train", "--data", str(data), "--out", str(out), *FAST]) == 0
+    return out
+
+
+def test_train_writes_a_checkpoint(model: Path) -> None:
+    assert (model / "model.safetensors").is_file()
+    cfg = json.loads((model / "config.json").read_text())
+    assert cfg["model"]["variant"] == "contrastive-2s" and cfg["info"]["sequences"] == 60
+
+
+def test_predict_prints_one_line_per_record(model: Path, data: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["predict", "--model", str(model), "--data", str(data), "--top-k", "3"]) == 0
+    rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert len(rows) == 60
+    views = rows[0]["views"]
+    assert len(views) == 3 and set(views[0]) == {"theta", "phi", "position", "score"}
+    assert [v["score"] for v in views] == sorted((v["score"] for v in views), reverse=True)
+    assert all(30 <= v["theta"] <= 80 and -50 <= v["phi"] <= 90 for v in views)
+
+
+def test_evaluate_json_and_table(model: Path, data: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["evaluate", "--model", str(model), "--data", str(data), "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert set(result) == {"mean_deg", "sd_deg", "within_10", "within_20", "within_30", "n"}
+    assert 0 <= result["within_10"] <= result["within_20"] <= result["within_30"] <= 100
+    assert 0 < result["n"] <= 60
+    assert main(["evaluate", "--model", str(model), "--data", str(data)]) == 0
+    assert "Contrastive-2s" in capsys.readouterr().out
+
+
+def test_cv_reports_all_three_variants(data: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["cv", "--data", str(data), "--folds", "2", *FAST, "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert set(result) == {"regression", "contrastive-0s", "contrastive-2s"}
+    assert all(r["n"] > 0 for r in result.values())
+
+
+@pytest.mark.parametrize("variant", ["regression", "contrastive-0s"])
+def test_train_other_variants(data: Path, tmp_path: Path, variant: str) -> None:
+    assert main(["train", "--data", str(data), "--variant", variant, "--out", str(tmp_path), *FAST]) == 0
+    assert json.loads((tmp_path / "config.json").read_text())["model"]["variant"] == variant
+
+
+def test_bad_data_exits_2_with_one_line(data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "bad.jsonl"
+    lines = data.read_text().splitlines()
+    lines.insert(1, lines[1].replace('"version":1', '"version":7'))
+    bad.write_text("\n".join(lines) + "\n")
+    assert main(["train", "--data", str(bad), "--out", str(tmp_path / "m"), *FAST]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "bad.jsonl:2" in err and "version" in err
+    assert main(["train", "--data", str(bad), "--skip-invalid", "--out", str(tmp_path / "m"), *FAST]) == 0
+    assert "skipped 1 invalid record" in capsys.readouterr().err
+
+
+def test_usage_errors_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as e:
+        main(["train", "--variant", "huge", "--out", "x"])
+    assert e.value.code == 2
+    assert "invalid choice" in capsys.readouterr().err
+    assert main(["evaluate", "--model", "/nonexistent", "--data", "x.jsonl"]) == 2
+    assert "not a telecam checkpoint" in capsys.readouterr().err

@@ -1,0 +1,76 @@
+import numpy as np
+import pytest
+import torch
+
+from telecam.geometry import spherical_to_directions
+from telecam.training.labels import SEEN_WEIGHT, UNSEEN_WEIGHT, contrastive_labels
+from telecam.training.loss import contrastive_loss, sample_candidates
+
+
+def _dirs(pairs_deg):
+    a = np.radians(np.asarray(pairs_deg, dtype=float))
+    return spherical_to_directions(a[:, 0], a[:, 1])
+
+
+# Trajectory in the fixture: (60, 0) -> (55, 20) -> (50, 40) deg, about the target.
+CANDIDATES = _dirs(
+    [
+        [50, 40],  # 0: at tau_K -> positive
+        [52, 45],  # 1: within 10 deg of tau_K -> positive
+        [60, 0],  # 2: the start, seen, > 10 deg from tau_K -> seen negative
+        [57.5, 10],  # 3: between the first two samples: on the path, not near a sample -> seen negative
+        [75, 0],  # 4: 15 deg off the start -> unseen
+        [40, -40],  # 5: far -> unseen
+    ]
+)
+
+
+def test_success_labels_follow_eq2(make_sequence) -> None:
+    seq = make_sequence()
+    lab = contrastive_labels(seq, CANDIDATES)
+    assert lab.target.tolist() == [1, 1, 0, 0, 0, 0]
+    assert lab.weight.tolist() == pytest.approx([SEEN_WEIGHT] * 4 + [UNSEEN_WEIGHT] * 2)
+    assert lab.seen.tolist() == [True, True, True, True, False, False]
+
+
+def test_failure_labels_follow_eq3(make_sequence) -> None:
+    lab = contrastive_labels(make_sequence(success=False), CANDIDATES)
+    assert lab.target.tolist() == [0] * 6
+    assert lab.weight.tolist() == pytest.approx([SEEN_WEIGHT] * 4 + [UNSEEN_WEIGHT] * 2)
+
+
+def test_path_distance_is_to_the_arc(make_sequence) -> None:
+    # Candidate 3 is > 5 deg from both neighbouring samples but on the arc between them.
+    seq = make_sequence()
+    from telecam.geometry import angle_between
+
+    to_samples = np.degrees(angle_between(CANDIDATES[3], seq.camera_offsets)).min()
+    assert to_samples > 5.0
+    assert contrastive_labels(seq, CANDIDATES, d_t_deg=4.0).seen[3]
+
+
+def test_loss_weights_match_eq5() -> None:
+    logits = torch.tensor([[0.0, 2.0, -1.0]])
+    target = torch.tensor([[1.0, 0.0, 0.0]])
+    weight = torch.tensor([[0.7, 0.7, 0.3]])
+    bce = torch.nn.functional.binary_cross_entropy_with_logits(logits, target, reduction="none")
+    expected = float((weight * bce).sum() / 3)
+    assert float(contrastive_loss(logits, target, weight, torch.ones(1, 3), 3)) == pytest.approx(expected)
+
+
+def test_candidate_sampling_is_unbiased() -> None:
+    seen = torch.zeros(1, 50, dtype=torch.bool)
+    seen[0, :5] = True
+    values = torch.arange(50, dtype=torch.float32)[None]
+    gen = torch.Generator().manual_seed(0)
+    estimates = []
+    for _ in range(3000):
+        idx, prob = sample_candidates(seen, 12, gen)
+        assert seen.gather(1, idx)[0, :5].all()  # the seen ones always come first
+        estimates.append(float((values.gather(1, idx) / prob).sum()))
+    assert np.mean(estimates) == pytest.approx(float(values.sum()), rel=0.02)
+
+
+def test_sampling_takes_all_when_few_candidates() -> None:
+    idx, prob = sample_candidates(torch.zeros(2, 4, dtype=torch.bool), 10, torch.Generator())
+    assert idx.shape == (2, 4) and torch.all(prob == 1)
