@@ -1,0 +1,96 @@
+"""Beyond the paper (its Limitations, Sec. 5): distinct alternative views, and reading a nudge.
+
+- :func:`distinct_views`: the model scores many candidates, and its top few are usually
+  neighbours of one another. Greedy non-maximum suppression by angular distance keeps the
+  ranked views that are at least ``min_separation`` apart, so an operator stepping through
+  alternatives sees different views, not near-duplicates.
+- :func:`view_in_direction`: a manual nudge during an automatic move read as a hint of intent:
+  the best-scored candidate that lies in the nudge's direction as seen from the current view.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from telecam.errors import ConfigError
+from telecam.geometry.distance import angle_between
+from telecam.geometry.spherical import Viewpoint
+from telecam.model.api import ScoredView
+
+__all__ = ["distinct_views", "tangent_direction", "view_in_direction"]
+
+
+def distinct_views(views: Sequence[ScoredView], min_separation: float, limit: int | None = None) -> list[ScoredView]:
+    """The best views, best first, each at least ``min_separation`` radians from every better one kept.
+
+    >>> vs = [ScoredView(Viewpoint.from_degrees(50, p), np.zeros(3), s) for p, s in [(0, .9), (5, .8), (40, .7)]]
+    >>> [round(v.view.degrees[1], 6) for v in distinct_views(vs, np.radians(20))]
+    [0.0, 40.0]
+    """
+    if not np.isfinite(min_separation) or min_separation < 0:
+        raise ConfigError(f"distinct views: min_separation must be finite radians >= 0, got {min_separation}")
+    if limit is not None and limit < 1:
+        raise ConfigError(f"distinct views: limit must be >= 1, got {limit}")
+    kept: list[ScoredView] = []
+    for v in sorted(views, key=lambda s: -s.score):
+        if limit is not None and len(kept) >= limit:
+            break
+        if all(float(angle_between(v.view.direction, k.view.direction)) >= min_separation for k in kept):
+            kept.append(v)
+    return kept
+
+
+def tangent_direction(current: Viewpoint, other: ArrayLike) -> tuple[float, float]:
+    """Where the unit direction ``other`` ``(3,)`` lies as seen from ``current``, in trackpad axes.
+
+    Returns ``(right, up)`` of the great-circle step from ``current`` towards ``other``,
+    normalised (``(0, 0)`` when they coincide): right is +phi, up is -theta
+    (see :mod:`telecam.camera.context`).
+
+    >>> [round(x, 6) for x in tangent_direction(Viewpoint.from_degrees(60, 0), Viewpoint.from_degrees(40, 0).direction)]
+    [0.0, 1.0]
+    """
+    d = current.direction
+    o = np.asarray(other, dtype=np.float64)
+    step = o - np.dot(o, d) * d
+    right = np.array([-np.sin(current.phi), np.cos(current.phi), 0.0])
+    ct, st = np.cos(current.theta), np.sin(current.theta)
+    up = np.array([-ct * np.cos(current.phi), -ct * np.sin(current.phi), st])
+    xy = np.array([np.dot(step, right), np.dot(step, up)])
+    n = float(np.hypot(*xy))
+    return (float(xy[0] / n), float(xy[1] / n)) if n > 1e-12 else (0.0, 0.0)
+
+
+def view_in_direction(
+    current: Viewpoint,
+    candidates: Sequence[ScoredView],
+    direction: ArrayLike,
+    *,
+    cone: float,
+    min_step: float,
+) -> ScoredView | None:
+    """The best-scored candidate whose step from ``current`` is within ``cone`` radians of the
+    trackpad ``direction`` ``(right, up)`` and at least ``min_step`` radians long; ``None`` if none.
+
+    >>> here = Viewpoint.from_degrees(60, 0)
+    >>> cands = [ScoredView(Viewpoint.from_degrees(60, p), np.zeros(3), s) for p, s in [(-30, .9), (30, .5)]]
+    >>> pick = view_in_direction(here, cands, [1.0, 0.0], cone=np.radians(45), min_step=np.radians(5))
+    >>> round(pick.view.degrees[1], 6)  # the better candidate lies to the left
+    30.0
+    """
+    u = np.asarray(direction, dtype=np.float64)
+    n = float(np.hypot(*u)) if u.shape == (2,) else 0.0
+    if n == 0.0 or not np.isfinite(n):
+        return None
+    u = u / n
+    best: ScoredView | None = None
+    for c in candidates:
+        if float(angle_between(current.direction, c.view.direction)) < min_step:
+            continue
+        step = np.asarray(tangent_direction(current, c.view.direction))
+        if float(np.arccos(np.clip(np.dot(step, u), -1.0, 1.0))) <= cone and (best is None or c.score > best.score):
+            best = c
+    return best

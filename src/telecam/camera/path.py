@@ -1,0 +1,123 @@
+"""A planned camera motion: positions and velocities at knots, interpolated as a C1 cubic.
+
+Coordinates are the viewpoint's own, ``(theta, phi, r)`` about the look-at point (radians,
+radians, metres; see :mod:`telecam.geometry.spherical`). Between knots the path is the cubic
+Hermite curve through the knots' positions and velocities, so position and velocity are
+continuous everywhere; every sample is clamped into the feasible region (a no-op up to
+rounding, since the planner keeps the knots and the curve inside).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from telecam.errors import ConfigError
+from telecam.geometry.region import DEFAULT_REGION, FeasibleRegion
+from telecam.geometry.spherical import Viewpoint
+
+__all__ = ["CameraPath", "angular_speed"]
+
+FloatArray = NDArray[np.float64]
+
+
+def angular_speed(points: ArrayLike, velocities: ArrayLike) -> FloatArray:
+    """True angular speed (rad/s) of the view direction, shape ``(...)``.
+
+    ``points`` ``(..., 3)`` are ``(theta, phi, r)``, ``velocities`` their time derivatives; the
+    speed is ``sqrt(theta'^2 + (sin(theta) phi')^2)``, the rate at which the direction from the
+    look-at point to the camera turns.
+
+    >>> round(float(angular_speed([np.pi / 6, 0.0, 0.6], [0.0, 2.0, 0.0])), 6)  # phi' at theta = 30 deg
+    1.0
+    """
+    p = np.asarray(points, dtype=np.float64)
+    v = np.asarray(velocities, dtype=np.float64)
+    return np.hypot(v[..., 0], np.sin(p[..., 0]) * v[..., 1])
+
+
+@dataclass(frozen=True, eq=False)
+class CameraPath:
+    """A camera motion from ``start`` (``t = 0``) to ``goal`` (``t = duration``), at rest at the end.
+
+    ``times`` ``(N,)`` seconds, increasing from 0; ``points`` ``(N, 3)`` rows ``(theta, phi, r)``;
+    ``velocities`` ``(N, 3)`` their time derivatives (rad/s, rad/s, m/s), zero at the last knot.
+    Before ``t = 0`` the path is at its start, after ``duration`` at its goal, with zero velocity.
+    """
+
+    times: FloatArray
+    points: FloatArray
+    velocities: FloatArray
+    region: FeasibleRegion = DEFAULT_REGION
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.times, dtype=np.float64).reshape(-1)
+        p = np.asarray(self.points, dtype=np.float64)
+        v = np.asarray(self.velocities, dtype=np.float64)
+        if t.size < 1 or p.shape != (t.size, 3) or v.shape != (t.size, 3):
+            shapes = f"{t.shape}, {p.shape}, {v.shape}"
+            raise ConfigError(f"camera path: need times (N,), points and velocities (N, 3); got {shapes}")
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(p)) and np.all(np.isfinite(v))):
+            raise ConfigError("camera path: times, points and velocities must be finite")
+        if t[0] != 0.0 or np.any(np.diff(t) <= 0.0):
+            raise ConfigError(f"camera path: times must start at 0 and increase, got {t[:3]}...")
+        v = v.copy()
+        v[-1] = 0.0
+        for name, value in (("times", t), ("points", p), ("velocities", v)):
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
+
+    @classmethod
+    def hold(cls, point: ArrayLike, region: FeasibleRegion = DEFAULT_REGION) -> CameraPath:
+        """A path of zero duration that stays at ``point`` ``(theta, phi, r)``."""
+        return cls(np.zeros(1), np.asarray(point, dtype=np.float64).reshape(1, 3), np.zeros((1, 3)), region)
+
+    @property
+    def duration(self) -> float:
+        """Seconds from the start to the arrival at the goal."""
+        return float(self.times[-1])
+
+    @property
+    def start(self) -> Viewpoint:
+        return self.sample(0.0)
+
+    @property
+    def goal(self) -> Viewpoint:
+        return self.sample(self.duration)
+
+    def state(self, t: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """Positions ``(..., 3)`` and velocities ``(..., 3)`` at times ``t`` (seconds, any shape)."""
+        tq = np.asarray(t, dtype=np.float64)
+        if not np.all(np.isfinite(tq)):
+            raise ConfigError("camera path: sample times must be finite")
+        if self.times.size == 1:
+            shape = (*tq.shape, 3)
+            return np.broadcast_to(self.points[0], shape).copy(), np.zeros(shape)
+        tc = np.clip(tq, 0.0, self.duration)
+        k = np.clip(np.searchsorted(self.times, tc, side="right") - 1, 0, self.times.size - 2)
+        h = (self.times[k + 1] - self.times[k])[..., None]
+        s = ((tc - self.times[k]) / h[..., 0])[..., None]
+        p0, p1 = self.points[k], self.points[k + 1]
+        v0, v1 = self.velocities[k], self.velocities[k + 1]
+        s2, s3 = s * s, s * s * s
+        pos = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * h * v0 + (3 * s2 - 2 * s3) * p1 + (s3 - s2) * h * v1
+        vel = (6 * s2 - 6 * s) * (p0 - p1) / h + (3 * s2 - 4 * s + 1) * v0 + (3 * s2 - 2 * s) * v1
+        theta, phi = self.region.clamp(pos[..., 0], pos[..., 1])
+        pos = np.stack([theta, phi, self.region.clamp_radius(pos[..., 2])], axis=-1)
+        outside = (tq < 0.0) | (tq > self.duration)
+        return pos, np.where(outside[..., None], 0.0, vel)
+
+    def sample(self, t: float) -> Viewpoint:
+        """The viewpoint at ``t`` seconds after the start."""
+        pos, _ = self.state(float(t))
+        return Viewpoint(float(pos[0]), float(pos[1]), float(pos[2]))
+
+    def speed(self, t: ArrayLike) -> FloatArray:
+        """Angular speed of the view direction (rad/s) at times ``t``."""
+        return angular_speed(*self.state(t))
+
+    def is_moving(self, t: float) -> bool:
+        """Whether the camera has not yet arrived at ``t`` seconds."""
+        return bool(t < self.duration)
