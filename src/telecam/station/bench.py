@@ -1,0 +1,318 @@
+"""``telecam station-bench``: what a Chromium tab gets from a real ``telecam serve`` on loopback.
+
+The benchmark starts ``telecam serve`` as a subprocess on a free port of 127.0.0.1 (manual
+camera, no online training, a random token), opens its page in Debian's Chromium, headless,
+driven by Playwright, and measures in the page:
+
+- **frames/s received**: frames decoded and drawn into the page's canvas per second over
+  ``seconds`` seconds (after a warm-up), at the stream's size;
+- **input-to-frame delay**: with the gripper trigger (Shift) held, a key press (D or A, in
+  turns) until the first frame whose stamp says the station applied that input is drawn
+  (``drawn``), and until the page's next animation frame after that (``shown``, when the
+  compositor can put it on screen). The page's clock measures both ends.
+
+The station's own per-tick timings (step, render, encode) are reported beside them.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import platform
+import secrets
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+from collections.abc import Iterator
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from telecam.errors import ConfigError
+
+__all__ = [
+    "CHROMIUM",
+    "CHROMIUM_FLAGS",
+    "BenchSettings",
+    "format_result",
+    "launch_chromium",
+    "run_bench",
+    "served",
+    "take_screenshots",
+]
+
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_FLAGS = (
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+)  # fmt: skip
+"""The flags the project runs Chromium with (no network beyond loopback, no GPU)."""
+STARTUP_TIMEOUT_S = 120.0
+
+
+def launch_chromium(playwright: Any, executable: str = CHROMIUM) -> Any:
+    """A headless Chromium browser (Playwright) with :data:`CHROMIUM_FLAGS`; never downloads one."""
+    if not Path(executable).exists():
+        raise ConfigError(f"chromium not found at {executable} (install Debian's chromium package)")
+    return playwright.chromium.launch(executable_path=executable, headless=True, args=list(CHROMIUM_FLAGS))
+
+
+@dataclass(frozen=True)
+class BenchSettings:
+    """``width`` x ``height`` pixels at ``fps`` asked for; frames counted for ``seconds``;
+    ``presses`` key presses timed; ``model`` served (``None``: the default model); ``trainer``:
+    measure with the online trainer busy (the database is seeded with 50 simulated records and,
+    with the default model, its 400 demonstrations are the base data, so the first round is
+    still training when the measurement ends)."""
+
+    width: int = 1280
+    height: int = 720
+    fps: float = 30.0
+    seconds: float = 10.0
+    presses: int = 30
+    warmup_s: float = 2.0
+    model: str | None = None
+    chromium: str = CHROMIUM
+    trainer: bool = False
+
+    def __post_init__(self) -> None:
+        if not (self.seconds > 0 and self.presses >= 1 and self.warmup_s >= 0):
+            raise ConfigError(
+                f"station-bench: need seconds > 0, presses >= 1, warm-up >= 0; got {self.seconds}, {self.presses}"
+            )
+
+
+def _summary(values: list[float]) -> dict[str, float]:
+    a = np.asarray(values, dtype=np.float64)
+    p50, p95 = (round(float(np.percentile(a, q)), 1) for q in (50, 95))
+    return {
+        "n": int(a.size),
+        "p50": p50,
+        "p95": p95,
+        "mean": round(float(a.mean()), 1),
+        "max": round(float(a.max()), 1),
+    }
+
+
+def _get_json(url: str, token: str, timeout: float) -> Any:
+    """``GET url`` with the token (as a Bearer header); the decoded JSON body."""
+    request = urllib.request.Request(url, headers={"Authorization": f"Bearer {token}"})
+    with urllib.request.urlopen(request, timeout=timeout) as response:
+        return json.loads(response.read())
+
+
+def _wait_healthy(base: str, token: str, proc: subprocess.Popen[bytes]) -> None:
+    deadline = time.monotonic() + STARTUP_TIMEOUT_S
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            out = proc.stdout.read().decode(errors="replace") if proc.stdout else ""
+            raise ConfigError(f"station-bench: telecam serve exited with code {proc.returncode}: {out[-400:]}")
+        with contextlib.suppress(OSError, ValueError):
+            if _get_json(f"{base}/api/health", token, 1.0).get("status") == "ok":
+                return
+        time.sleep(0.2)
+    raise ConfigError(f"station-bench: telecam serve did not answer within {STARTUP_TIMEOUT_S:g} s")
+
+
+def _measure(page: Any, s: BenchSettings) -> dict[str, Any]:
+    page.wait_for_function("window.telecam && window.telecam.frames > 5", timeout=60_000)
+    time.sleep(s.warmup_s)
+    f0, t0 = page.evaluate("[window.telecam.frames, performance.now()]")
+    time.sleep(s.seconds)
+    f1, t1 = page.evaluate("[window.telecam.frames, performance.now()]")
+    counted_s = (t1 - t0) / 1e3
+    fps = (f1 - f0) / counted_s
+    k = min(int(f1 - f0), 500)
+    transit, decode = page.evaluate(f"[window.telecam.transit.slice(-{k}), window.telecam.decode.slice(-{k})]")
+    page.keyboard.down("Shift")
+    time.sleep(0.3)
+    drawn, shown = [], []
+    for i in range(s.presses):
+        page.wait_for_function("window.telecam.pending() === 0", timeout=5_000)
+        page.evaluate("window.telecam.delays.length = 0; window.telecam.shownDelays.length = 0")
+        key = "KeyD" if i % 2 == 0 else "KeyA"
+        page.keyboard.down(key)
+        page.wait_for_function("window.telecam.shownDelays.length > 0", timeout=5_000)
+        d, sh = page.evaluate("[window.telecam.delays[0], window.telecam.shownDelays[0]]")
+        drawn.append(float(d))
+        shown.append(float(sh))
+        time.sleep(0.12)
+        page.keyboard.up(key)
+        time.sleep(0.12)
+    page.keyboard.up("Shift")
+    return {"fps_received": round(fps, 2), "frames_counted": int(f1 - f0), "seconds_counted": round(counted_s, 2),
+            "delay_drawn_ms": _summary(drawn), "delay_shown_ms": _summary(shown),
+            "frame_transit_ms": _summary(transit), "frame_decode_ms": _summary(decode)}  # fmt: skip
+
+
+@contextlib.contextmanager
+def served(settings: BenchSettings, *, mode: str = "manual", task: str = "top-place") -> Iterator[tuple[str, str]]:
+    """A real ``telecam serve`` subprocess on a free port of 127.0.0.1 with a throw-away database
+    (online training only with ``settings.trainer``); yields its address and token, and ends it."""
+    from telecam.station.default_model import DEMONSTRATIONS_FILE, ensure_default_model
+    from telecam.station.server import free_port
+
+    model = settings.model or str(ensure_default_model(say=lambda m: print(m, file=sys.stderr)))
+    token = secrets.token_urlsafe(24)
+    port = free_port()
+    base = f"http://127.0.0.1:{port}"
+    with tempfile.TemporaryDirectory(prefix="telecam-bench-") as tmp:
+        db = Path(tmp) / "bench.db"
+        cmd = [sys.executable, "-m", "telecam", "serve", "--port", str(port), "--db", str(db), "--model", model,
+               "--token", token, "--width", str(settings.width), "--height", str(settings.height), "--fps",
+               str(settings.fps), "--mode", mode, "--task", task]  # fmt: skip
+        if settings.trainer:  # the default model's demonstrations as base data: rounds take minutes
+            _seed_database(db)
+            if settings.model is None:
+                cmd += ["--train-data", str(Path(model) / DEMONSTRATIONS_FILE)]
+        else:
+            cmd.append("--no-train")
+        env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env)
+        try:
+            _wait_healthy(base, token, proc)
+            yield base, token
+        finally:
+            proc.terminate()
+            try:
+                proc.wait(15)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait(5)
+
+
+def _seed_database(db: Path, n: int = 50) -> None:
+    from telecam.data.sqlite import SequenceStore
+    from telecam.operators import generate
+
+    with SequenceStore(db) as store:
+        for seq in generate(n, seed=1):
+            store.add(seq)
+
+
+def run_bench(settings: BenchSettings) -> dict[str, Any]:
+    """Run the benchmark (see the module docstring); a JSON-ready dict of the figures."""
+    from playwright.sync_api import sync_playwright
+
+    load = round(os.getloadavg()[0], 2)  # other work on the machine before the benchmark starts
+    with served(settings) as (base, token):
+        with sync_playwright() as pw:
+            browser = launch_chromium(pw, settings.chromium)
+            try:
+                page = browser.new_page(viewport={"width": 1700, "height": 1000})
+                page.goto(f"{base}/?token={token}")
+                figures = _measure(page, settings)
+                version = browser.version
+            finally:
+                browser.close()
+        stats = _get_json(f"{base}/api/stats", token, 5.0)
+    session = stats["sessions"][0] if stats.get("sessions") else {}
+    trainer = stats.get("trainer") or {}
+    return {
+        "settings": asdict(settings),
+        **figures,
+        "station": {
+            "frames_sent": stats.get("frames_sent"),
+            "frames_dropped": session.get("frames_dropped"),
+            "timing_ms": session.get("timing_ms"),
+            "trainer_running": bool(trainer.get("running")),
+            "trainer_checkpoint": trainer.get("latest_version"),
+        },
+        "machine": {
+            "cpus": os.cpu_count(),
+            "processor": platform.processor() or platform.machine(),
+            "chromium": version,
+            "load_average_1m": load,
+        },
+    }
+
+
+KEYS = (("KeyD", "KeyA"), ("KeyW", "KeyS"), ("KeyF", "KeyR"))
+"""The gripper keys ``(+, -)`` along the viewing frame's right, up and back axes."""
+
+
+def _drive_to(page: Any, goal: NDArray[np.float64], speed: float, rounds: int = 4) -> None:
+    """Move the gripper's TCP to ``goal`` (world, metres) with the keyboard, as an operator would:
+    one viewing-frame axis at a time, for as long as the distance along it takes at ``speed`` m/s."""
+    from telecam.geometry.spherical import Viewpoint
+    from telecam.sim.viewing import view_axes
+
+    for _ in range(rounds):
+        page.wait_for_timeout(400)
+        status = page.evaluate("window.telecam.status")
+        frame = view_axes(Viewpoint.from_degrees(status["camera"]["theta"], status["camera"]["phi"]))
+        error = frame.T @ (goal - np.asarray(status["gripper"]["position"]))
+        if float(np.abs(error).max()) < 0.003:
+            return
+        page.keyboard.down("Shift")
+        for axis in np.argsort(-np.abs(error)):
+            if abs(error[axis]) >= 0.002:
+                key = KEYS[axis][0 if error[axis] > 0 else 1]
+                page.keyboard.down(key)
+                page.wait_for_timeout(1e3 * abs(float(error[axis])) / speed)
+                page.keyboard.up(key)
+        page.keyboard.up("Shift")
+
+
+def take_screenshots(settings: BenchSettings, out: str | Path) -> list[Path]:
+    """Screenshots of the page for the docs: the gripper driven over the red cube by keyboard, a
+    view request (assist mode), then the pick (the final action) and its outcome."""
+    from playwright.sync_api import sync_playwright
+
+    from telecam.sim.constants import CUBE_HALF, TABLE_TOP_Z
+    from telecam.sim.tasks import task_spec
+    from telecam.station.config import StationConfig
+
+    red = task_spec("top-place").red
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    shots = []
+    with served(settings, mode="assist", task="top-place") as (base, token), sync_playwright() as pw:
+        browser = launch_chromium(pw, settings.chromium)
+        try:
+            page = browser.new_page(viewport={"width": 1700, "height": 980})
+            page.goto(f"{base}/?token={token}")
+            page.wait_for_function(
+                "window.telecam && window.telecam.status && window.telecam.frames > 5", timeout=60_000
+            )
+            speed = StationConfig.gripper_speed
+            _drive_to(page, np.array([red.x, red.y, TABLE_TOP_Z + CUBE_HALF + 0.06]), speed)
+            page.keyboard.press("KeyV")  # ask the model for a view
+            page.wait_for_function("window.telecam.predictions.length > 0", timeout=10_000)
+            page.wait_for_timeout(2500)
+            shots.append(out / "station-view-request.png")
+            page.screenshot(path=str(shots[-1]))
+            _drive_to(page, np.array([red.x, red.y, TABLE_TOP_Z + CUBE_HALF]), speed)
+            page.keyboard.press("Space")  # the final action: the pick
+            page.wait_for_function("window.telecam.recorded.length > 0", timeout=10_000)
+            page.wait_for_timeout(1500)
+            shots.append(out / "station-outcome.png")
+            page.screenshot(path=str(shots[-1]))
+        finally:
+            browser.close()
+    return shots
+
+
+def format_result(r: dict[str, Any]) -> str:
+    """The figures as a few lines of text."""
+    s, d, sh, st = r["settings"], r["delay_drawn_ms"], r["delay_shown_ms"], r["station"]
+    t = st.get("timing_ms") or {}
+    return "\n".join([
+        f"stream {s['width']}x{s['height']} at {s['fps']:g} fps asked: {r['fps_received']:.1f} frames/s received "
+        f"by the tab ({r['frames_counted']} frames in {r['seconds_counted']:.2f} s)",
+        f"input-to-frame delay over {d['n']} key presses: drawn p50 {d['p50']:.1f} ms, p95 {d['p95']:.1f} ms, "
+        f"max {d['max']:.1f} ms; shown p50 {sh['p50']:.1f} ms, p95 {sh['p95']:.1f} ms",
+        f"per frame: station -> page p50 {r['frame_transit_ms']['p50']:.1f} ms, arrival -> drawn p50 "
+        f"{r['frame_decode_ms']['p50']:.1f} ms",
+        f"station per tick: step {t.get('step', 0):.1f} ms, render {t.get('render', 0):.1f} ms, encode "
+        f"{t.get('encode', 0):.1f} ms; {st.get('frames_dropped')} frames dropped; online trainer "
+        f"{'running' if st.get('trainer_running') else 'off'}",
+        f"machine: {r['machine']['cpus']} CPUs (load average {r['machine']['load_average_1m']} before the run), "
+        f"Chromium {r['machine']['chromium']}",
+    ])  # fmt: skip

@@ -1,0 +1,149 @@
+"""The station's settings (``telecam serve``'s flags), validated once, in one frozen dataclass."""
+
+from __future__ import annotations
+
+import ipaddress
+import string
+from dataclasses import dataclass
+from pathlib import Path
+
+from telecam.errors import ConfigError, UnknownChoiceError
+
+__all__ = ["MIN_TOKEN_LENGTH", "StationConfig", "is_loopback"]
+
+MIN_TOKEN_LENGTH = 16
+"""Shortest access token accepted, characters (``--token auto`` makes a 43-character one)."""
+TOKEN_CHARACTERS = frozenset(string.ascii_letters + string.digits + "._~-")
+"""Characters a token may use: safe in a URL query and in a cookie without escaping."""
+MAX_FRAME_SIZE = (1920, 1080)
+"""Largest video frame, pixels (width, height)."""
+
+
+def is_loopback(host: str) -> bool:
+    """Whether ``host`` (an address or a name) only reaches this machine.
+
+    >>> is_loopback("127.0.0.1"), is_loopback("::1"), is_loopback("localhost"), is_loopback("0.0.0.0")
+    (True, True, True, False)
+    """
+    name = host.strip().strip("[]").lower()
+    if name == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(name).is_loopback
+    except ValueError:
+        return False
+
+
+@dataclass(frozen=True)
+class StationConfig:
+    """Everything ``telecam serve`` is told.
+
+    Network: ``host``, ``port``, the access ``token`` (``None``: none; required off loopback).
+    Video: ``width`` x ``height`` pixels at ``fps`` frames per second, JPEG ``quality`` (1-100).
+    Sessions: ``task`` and ``mode`` a new session starts with, ``max_sessions`` at once,
+    ``session_ttl_s`` a detached session is kept for its tab to come back, ``randomize``
+    (Study 2's random layouts), ``seed`` of the sessions' random generators,
+    ``alternatives`` distinct views offered per request (``N`` steps through them; 0 = off),
+    ``gripper_speed`` m/s and ``yaw_rate`` rad/s at full input.
+    Data and learning: the SQLite ``db``, the serving ``model`` folder (``None``: the default
+    model), ``swap_every`` recorded interactions between weight swaps, ``train`` (run the online
+    trainer), ``train_epochs`` per round, ``train_data`` (extra JSONL records the trainer learns
+    from besides the database; ``None``: the default model's demonstrations when that model
+    serves), ``checkpoints`` (folder of the trainer's checkpoints; ``None``: beside ``db``).
+    """
+
+    host: str = "127.0.0.1"
+    port: int = 8000
+    token: str | None = None
+    width: int = 1280
+    height: int = 720
+    fps: float = 30.0
+    quality: int = 80
+    task: str = "top-place"
+    mode: str = "assist"
+    max_sessions: int = 4
+    session_ttl_s: float = 600.0
+    randomize: bool = False
+    seed: int = 0
+    alternatives: int = 3
+    gripper_speed: float = 0.08
+    yaw_rate: float = 0.8
+    db: Path = Path("telecam-station.db")
+    model: Path | None = None
+    swap_every: int = 5
+    train: bool = True
+    train_epochs: int = 40
+    train_data: Path | None = None
+    checkpoints: Path | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.host, str) or not self.host.strip():
+            raise ConfigError(f"station: host must be an address or a name, got {self.host!r}")
+        if isinstance(self.port, bool) or not isinstance(self.port, int) or not 0 <= self.port <= 65535:
+            raise ConfigError(f"station: port must be an integer in [0, 65535], got {self.port!r}")
+        if self.token is not None:
+            t = self.token
+            if not isinstance(t, str) or len(t) < MIN_TOKEN_LENGTH or not set(t) <= TOKEN_CHARACTERS:
+                raise ConfigError(
+                    f"station: --token must be at least {MIN_TOKEN_LENGTH} characters of A-Z a-z 0-9 . _ ~ - "
+                    "(or 'auto' for a random one)"
+                )
+        elif not is_loopback(self.host):
+            raise ConfigError(
+                f"station: listening on {self.host!r} (not loopback) needs an access token: --token T or --token auto"
+            )
+        _int_in(self, "width", 16, MAX_FRAME_SIZE[0])
+        _int_in(self, "height", 16, MAX_FRAME_SIZE[1])
+        _int_in(self, "quality", 1, 100)
+        _int_in(self, "max_sessions", 1, 64)
+        _int_in(self, "alternatives", 0, 16)
+        _int_in(self, "swap_every", 1, 1_000_000)
+        _int_in(self, "train_epochs", 1, 100_000)
+        _number_in(self, "fps", 1.0, 120.0)
+        _number_in(self, "session_ttl_s", 0.0, 86_400.0)
+        _number_in(self, "gripper_speed", 1e-3, 0.25)
+        _number_in(self, "yaw_rate", 1e-3, 1.5)
+        from telecam.camera.settings import MODES  # imported here: the CLI builds its parser from this module
+        from telecam.sim.tasks import TASKS
+
+        if self.task not in TASKS:
+            raise UnknownChoiceError("task", self.task, TASKS)
+        if self.mode not in MODES:
+            raise UnknownChoiceError("camera mode", self.mode, MODES)
+        for name in ("randomize", "train"):
+            if not isinstance(getattr(self, name), bool):
+                raise ConfigError(f"station: {name} must be true or false, got {getattr(self, name)!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ConfigError(f"station: seed must be an integer >= 0, got {self.seed!r}")
+        for name in ("db", "model", "train_data", "checkpoints"):
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(self, name, Path(value))
+
+    @property
+    def checkpoint_dir(self) -> Path:
+        """Where the online trainer writes its checkpoints."""
+        return self.checkpoints if self.checkpoints is not None else self.db.with_name(self.db.name + ".models")
+
+    @property
+    def url_host(self) -> str:
+        """The host as it goes into a URL (IPv6 in brackets; ``0.0.0.0`` and ``::`` as loopback)."""
+        h = self.host.strip()
+        if h in ("0.0.0.0", ""):
+            return "127.0.0.1"
+        if h == "::":
+            return "[::1]"
+        return f"[{h}]" if ":" in h and not h.startswith("[") else h
+
+
+def _int_in(cfg: StationConfig, name: str, lo: int, hi: int) -> None:
+    v = getattr(cfg, name)
+    if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
+        raise ConfigError(f"station: {name} must be an integer in [{lo}, {hi}], got {v!r}")
+
+
+def _number_in(cfg: StationConfig, name: str, lo: float, hi: float) -> None:
+    v = getattr(cfg, name)
+    if isinstance(v, bool) or not isinstance(v, int | float) or not lo <= v <= hi:
+        raise ConfigError(f"station: {name} must be a number in [{lo:g}, {hi:g}], got {v!r}")
+    object.__setattr__(cfg, name, float(v))

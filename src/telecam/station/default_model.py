@@ -1,0 +1,105 @@
+"""The model the station serves out of the box: telecam's own pipeline on simulated demonstrations.
+
+At the first ``telecam serve`` without ``--model``, :func:`ensure_default_model` runs exactly
+the two commands :func:`reproduce_command` prints (``telecam generate`` of 400 simulated
+demonstrations, then ``telecam train`` on them, both seeded) into a cache folder,
+``$XDG_CACHE_HOME/telecam/default-model`` (``~/.cache/telecam/default-model``), and reuses it
+after. The demonstrations stay beside the checkpoint: the online trainer learns from them
+besides the station's own records.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shlex
+from collections.abc import Callable
+from pathlib import Path
+
+from telecam.errors import ConfigError
+
+__all__ = [
+    "DEFAULT_RECIPE",
+    "DEMONSTRATIONS_FILE",
+    "default_model_dir",
+    "ensure_default_model",
+    "recipe_commands",
+    "reproduce_command",
+]
+
+DEFAULT_RECIPE = {"n": 400, "seed": 0, "style": "steady", "variant": "contrastive-2s"}
+"""How the default model is made: ``n`` demonstrations of ``style`` from ``seed``, then ``variant``
+trained with ``telecam train``'s default settings and the same ``seed``."""
+DEMONSTRATIONS_FILE = "demonstrations.jsonl"
+RECIPE_FILE = "recipe.json"
+
+
+def default_model_dir() -> Path:
+    """``$XDG_CACHE_HOME/telecam/default-model``, or ``~/.cache/telecam/default-model``."""
+    cache = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(cache) / "telecam" / "default-model"
+
+
+def recipe_commands(folder: str | Path, recipe: dict[str, object] | None = None) -> list[list[str]]:
+    """The ``telecam`` argument lists that make the default model in ``folder``.
+
+    >>> recipe_commands("m")[0]
+    ['generate', '--n', '400', '--seed', '0', '--style', 'steady', '--out', 'm/demonstrations.jsonl']
+    """
+    r = {**DEFAULT_RECIPE, **(recipe or {})}
+    folder = Path(folder)
+    data = str(folder / DEMONSTRATIONS_FILE)
+    return [
+        ["generate", "--n", str(r["n"]), "--seed", str(r["seed"]), "--style", str(r["style"]), "--out", data],
+        ["train", "--data", data, "--variant", str(r["variant"]), "--seed", str(r["seed"]), "--out", str(folder)],
+    ]
+
+
+def reproduce_command(folder: str | Path, recipe: dict[str, object] | None = None) -> str:
+    """The shell command that makes the default model in ``folder``.
+
+    >>> reproduce_command("m").split(" && ")[1]
+    'telecam train --data m/demonstrations.jsonl --variant contrastive-2s --seed 0 --out m'
+    """
+    return " && ".join(shlex.join(["telecam", *c]) for c in recipe_commands(folder, recipe))
+
+
+def _ready(folder: Path, recipe: dict[str, object]) -> bool:
+    try:
+        done = json.loads((folder / RECIPE_FILE).read_text())
+    except (OSError, ValueError):
+        return False
+    return done == recipe and (folder / "model.safetensors").is_file() and (folder / DEMONSTRATIONS_FILE).is_file()
+
+
+def ensure_default_model(
+    folder: str | Path | None = None,
+    *,
+    recipe: dict[str, object] | None = None,
+    say: Callable[[str], None] = print,
+    extra_train_args: tuple[str, ...] = (),
+) -> Path:
+    """The default model's folder, made first if it is missing (minutes, once).
+
+    ``recipe`` overrides fields of :data:`DEFAULT_RECIPE` (tests use a tiny one);
+    ``extra_train_args`` go to ``telecam train`` (e.g. ``("--epochs", "1")``).
+    """
+    from telecam.cli import main
+
+    target = Path(folder) if folder is not None else default_model_dir()
+    full = {**DEFAULT_RECIPE, **(recipe or {}), "train_args": list(extra_train_args)}
+    if _ready(target, full):
+        return target
+    say(f"making the default model in {target} (once; a few minutes):")
+    say(f"  {reproduce_command(target, recipe)}{' ' + shlex.join(extra_train_args) if extra_train_args else ''}")
+    # made in place; recipe.json, written last, marks the folder complete (an interrupted run is redone)
+    target.mkdir(parents=True, exist_ok=True)
+    for name in (RECIPE_FILE, DEMONSTRATIONS_FILE, "model.safetensors", "config.json"):
+        (target / name).unlink(missing_ok=True)
+    generate, train = recipe_commands(target, recipe)
+    for argv in (generate, [*train, "--quiet", *extra_train_args]):
+        code = main(argv)
+        if code != 0:
+            raise ConfigError(f"default model: `telecam {shlex.join(argv)}` failed with exit code {code}")
+    (target / RECIPE_FILE).write_text(json.dumps(full, indent=2) + "\n")
+    return target

@@ -1,0 +1,206 @@
+"""The running station: the database, the serving model, the online trainer and the sessions.
+
+Records are committed by one writer thread (a commit waits for its fsync; the session threads
+never do), in the order the attempts finished. After each commit the serving model counts
+one recorded interaction, and a background thread does any swap that fell due (see
+:mod:`telecam.station.serving`) and closes expired sessions.
+"""
+
+from __future__ import annotations
+
+import logging
+import secrets
+import threading
+from concurrent.futures import ThreadPoolExecutor
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from telecam.data.record import ControlSequence
+from telecam.data.sqlite import SequenceStore
+from telecam.errors import TelecamError
+from telecam.model.api import Predictor
+from telecam.model.config import ModelConfig
+from telecam.station.config import StationConfig
+from telecam.station.runner import SessionRunner
+from telecam.station.serving import ServingModel
+from telecam.station.session import Session
+from telecam.station.sessions import SessionHandle, SessionRegistry
+from telecam.station.streaming import LatestFrame, Outbox, RateMeter
+from telecam.station.trainer import OnlineTrainer, TrainerSettings, latest_checkpoint, next_version
+
+__all__ = ["Station", "load_predictor"]
+
+log = logging.getLogger("telecam.station")
+
+POLL_S = 0.25
+"""Seconds between the background thread's looks for due swaps."""
+REAP_EVERY_S = 5.0
+
+
+def load_predictor(folder: Path) -> tuple[Predictor, int]:
+    """A checkpoint folder's predictor and its version."""
+    from telecam.model.predictor import ViewpointPredictor
+
+    predictor = ViewpointPredictor.load(folder)
+    return predictor, predictor.version
+
+
+class Station:
+    """See the module docstring. ``model_config``: the serving model's configuration (what the
+    trainer trains); ``base_data``: JSONL records the trainer learns from besides the database."""
+
+    def __init__(
+        self,
+        config: StationConfig,
+        predictor: Predictor,
+        version: int,
+        *,
+        model_config: ModelConfig | None = None,
+        base_data: Path | None = None,
+        model_dir: Path | None = None,
+    ) -> None:
+        self.config = config
+        self.model_dir = model_dir
+        self.run_id = secrets.token_hex(3)
+        self.store = SequenceStore(config.db)
+        out = config.checkpoint_dir
+        self.serving = ServingModel(
+            predictor,
+            version,
+            swap_every=config.swap_every,
+            latest=partial(latest_checkpoint, out),
+            loader=load_predictor,
+        )
+        self.trainer: OnlineTrainer | None = None
+        if config.train and model_config is not None:
+            settings = TrainerSettings(
+                db=str(config.db), out=str(out), model=model_config.to_json(), train={"epochs": config.train_epochs},
+                base_data=None if base_data is None else str(base_data), first_version=next_version(out, version),
+            )  # fmt: skip
+            self.trainer = OnlineTrainer(settings)
+        self.registry = SessionRegistry(self._new_handle, max_sessions=config.max_sessions, ttl_s=config.session_ttl_s)
+        self.frames_sent = RateMeter()
+        self.recorded_this_run = 0
+        self._writer = ThreadPoolExecutor(max_workers=1, thread_name_prefix="telecam-db")
+        self._stop = threading.Event()
+        self._poke = threading.Event()
+        self._poller = threading.Thread(target=self._poll, name="telecam-swap", daemon=True)
+        self._sessions_made = 0
+        self._started = False
+
+    @classmethod
+    def from_config(cls, config: StationConfig, *, say: Any = print) -> Station:
+        """Load the serving model (``config.model``, or the default model, made on first use)."""
+        from telecam.station.default_model import DEMONSTRATIONS_FILE, ensure_default_model
+
+        base = config.train_data
+        if config.model is None:
+            folder = ensure_default_model(say=say)
+            base = base if base is not None else folder / DEMONSTRATIONS_FILE
+        else:
+            folder = config.model
+        predictor, version = load_predictor(folder)
+        mcfg = getattr(predictor, "config", None)
+        return cls(config, predictor, version, model_config=mcfg, base_data=base, model_dir=folder)
+
+    # -- lifecycle ----------------------------------------------------------------------------------
+    def start(self) -> None:
+        if self._started:
+            return
+        self._started = True
+        if self.trainer is not None:
+            self.trainer.start()
+        self._poller.start()
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._poke.set()
+        self.registry.close_all()
+        if self._poller.is_alive():
+            self._poller.join(2.0)
+        if self.trainer is not None:
+            self.trainer.stop()
+        self._writer.shutdown(wait=True)
+        self.store.close()
+
+    # -- sessions ---------------------------------------------------------------------------------------
+    def _new_handle(self, sid: str) -> SessionHandle:
+        self._sessions_made += 1
+        seed = int(np.random.SeedSequence([self.config.seed, self._sessions_made]).generate_state(1)[0])
+        frames, outbox = LatestFrame(), Outbox()
+        session = Session(sid, self.config, self.serving, record=lambda r: self.record(r, outbox), post=outbox.post,
+                          run_id=self.run_id, seed=seed)  # fmt: skip
+        runner = SessionRunner(session, fps=self.config.fps, quality=self.config.quality, frames=frames, outbox=outbox)
+        return SessionHandle(session, runner, frames, outbox)
+
+    # -- records ------------------------------------------------------------------------------------------
+    def record(self, record: ControlSequence, outbox: Outbox | None = None) -> None:
+        """Commit ``record`` (in the writer thread); the page hears back through ``outbox``."""
+        self._writer.submit(self._commit, record, outbox)
+
+    def _commit(self, record: ControlSequence, outbox: Outbox | None) -> None:
+        try:
+            row = self.store.add(record)
+        except TelecamError as e:
+            log.error("record %s not stored: %s", record.id, e)
+            if outbox is not None:
+                outbox.post({"type": "error", "message": f"record not stored: {e}"}, None)
+            return
+        except Exception:
+            log.exception("record %s not stored", record.id)
+            return
+        self.recorded_this_run += 1
+        self.serving.recorded()
+        self._poke.set()
+        if outbox is not None:
+            outbox.post({"type": "recorded", "id": record.id, "row": row, "total": self.store.count()}, None)
+
+    def _poll(self) -> None:
+        waited = 0.0
+        while not self._stop.is_set():
+            self._poke.wait(POLL_S)
+            self._poke.clear()
+            waited += POLL_S
+            try:
+                version = self.serving.poll()
+            except Exception:
+                log.exception("model swap failed")
+                version = None
+            if version is not None:
+                for h in self.registry.handles():
+                    h.outbox.post({"type": "model", "version": version, "swaps": self.serving.swaps}, None)
+            if waited >= REAP_EVERY_S:
+                waited = 0.0
+                self.registry.reap()
+
+    # -- monitoring ------------------------------------------------------------------------------------------
+    def stats(self) -> dict[str, Any]:
+        """``GET /api/stats``: ``frames_sent``, ``fps``, ``sequences_recorded``, ``model_version`` and more."""
+        sessions = []
+        for h in self.registry.handles():
+            s, r = h.session, h.runner
+            sessions.append({
+                "id": h.id[:8], "attached": h.connection is not None, "task": s.task, "mode": s.mode,
+                "trial": s.trial, "frames_sent": h.sent.total, "fps": round(h.sent.rate(), 2),
+                "frames_produced": r.produced.total, "produced_fps": round(r.produced.rate(), 2),
+                "frames_dropped": h.frames.dropped, "recorded": s.recorded, "rejected": s.rejected,
+                "timing_ms": {k: round(v, 2) for k, v in r.timing_ms.items()},
+            })  # fmt: skip
+        return {
+            "frames_sent": self.frames_sent.total,
+            "fps": round(self.frames_sent.rate(), 2),
+            "sequences_recorded": self.store.count(),
+            "recorded_this_run": self.recorded_this_run,
+            "model_version": self.serving.version,
+            "model_swaps": self.serving.swaps,
+            "swap_every": self.serving.swap_every,
+            "swap_due": self.serving.due,
+            "trainer": None if self.trainer is None else self.trainer.status(),
+            "sessions": sessions,
+            "width": self.config.width,
+            "height": self.config.height,
+            "target_fps": self.config.fps,
+        }

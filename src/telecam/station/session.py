@@ -1,0 +1,338 @@
+"""One operator's session: a simulated workplace, a camera mode, the held inputs, the attempts.
+
+A :class:`Session` is driven by one thread (its runner, see :mod:`telecam.station.runner`):
+the websocket side only :meth:`Session.submit`\\ s validated messages; :meth:`Session.step`
+applies them and advances the simulation by the wall-clock time that passed (in physics
+steps, real time), :meth:`Session.render` gives the frame.
+
+Control follows the paper (Sec. 3.3): **alternating** — whichever trigger is held first (the
+gripper's or the camera's) has control until it is released, and the other is ignored
+meanwhile; taking the gripper stops a camera flight. The gripper moves in the viewing frame
+captured when its trigger was pressed; the camera mode (``manual``, ``random``, ``dynamic``,
+``auto``, ``assist``) answers the trackpad and the view requests; the model is asked only
+while the gripper is stationary. ``toggle`` is the final action (close to pick, open to
+place); each one ends an attempt, which becomes a telecam-sequence v1 record. An attempt the
+operator never finished is never recorded. Held inputs the page stops confirming for
+:data:`HOLD_TIMEOUT_S` are released (a dead man's switch).
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from collections import deque
+from collections.abc import Callable
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from telecam.camera.settings import MODES
+from telecam.data.record import ControlSequence
+from telecam.errors import TelecamError, UnknownChoiceError
+from telecam.sim import GripperCommand, Workplace
+from telecam.sim.constants import TIMESTEP_S
+from telecam.sim.tasks import TASKS
+from telecam.station.camera_link import CameraLink
+from telecam.station.config import StationConfig
+from telecam.station.protocol import Control, Message, NextView, Request, Reset, Toggle
+from telecam.station.reports import attempt_meta, outcome_message, status_message
+from telecam.station.serving import ServingModel, VersionedPredictor
+
+__all__ = ["HOLD_TIMEOUT_S", "Session"]
+
+log = logging.getLogger("telecam.station.session")
+
+HOLD_TIMEOUT_S = 1.0
+"""A held trigger the page has not confirmed for this long is released, seconds."""
+MAX_STEP_S = 0.1
+"""Most simulated time one step may take (after a stall the simulation does not race to catch up)."""
+STATIONARY_SPEED = 0.01
+"""Below this TCP speed (m/s) the gripper counts as stationary (the model may be asked)."""
+INBOX_LIMIT = 512
+"""Messages kept for the next step at most (a flood is cut, oldest first)."""
+
+Owner = Literal["gripper", "camera"]
+Post = Callable[[dict[str, Any], str | None], None]
+
+
+class Session:
+    """One operator: see the module docstring. Create in any thread; :meth:`open`, :meth:`step`,
+    :meth:`render`, :meth:`status` and :meth:`close` belong to the session's own thread.
+
+    ``record``: called with each finished attempt's record (the station commits it).
+    ``post``: sends a JSON-ready message to the page (``key`` for replaceable ones).
+    """
+
+    def __init__(
+        self,
+        sid: str,
+        config: StationConfig,
+        serving: ServingModel,
+        *,
+        record: Callable[[ControlSequence], None],
+        post: Post,
+        run_id: str = "local",
+        seed: int = 0,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        self.id = sid
+        self.config = config
+        self.serving = serving
+        self.predictor = VersionedPredictor(serving)
+        self._record = record
+        self._post = post
+        self._run_id = run_id
+        self._rng = np.random.default_rng(seed)
+        self._clock = clock
+        self._lock = threading.Lock()
+        self._inbox: deque[Message] = deque(maxlen=INBOX_LIMIT)
+        self._release = False
+        self.task = config.task
+        self.mode = config.mode
+        self.wp: Workplace | None = None
+        self.camera: CameraLink | None = None
+        self._held = Control(0)
+        self._held_at = clock()
+        self.applied_seq = 0
+        """The last page input applied (stamped on every frame)."""
+        self._owner: Owner | None = None
+        self._debt = 0.0
+        self._request = False
+        self._next = False
+        self.trial = 0
+        self.recorded = 0
+        self.rejected = 0
+        self._tcp: NDArray[np.float64] | None = None
+        self._speed = 0.0
+
+    # -- any thread -----------------------------------------------------------------------------
+    def submit(self, message: Message) -> None:
+        """Queue a validated message for the next step."""
+        with self._lock:
+            self._inbox.append(message)
+
+    def release(self) -> None:
+        """The page went away: drop its queued messages and release every held input (next step);
+        the next page counts its inputs from 0 again."""
+        with self._lock:
+            self._inbox.clear()
+            self._release = True
+
+    # -- the session's thread ---------------------------------------------------------------------
+    @property
+    def workplace(self) -> Workplace:
+        if self.wp is None:
+            raise TelecamError(f"session {self.id[:8]}: not open")
+        return self.wp
+
+    @property
+    def owner(self) -> Owner | None:
+        """Who has control: ``"gripper"``, ``"camera"`` or nobody."""
+        return self._owner
+
+    @property
+    def link(self) -> CameraLink:
+        if self.camera is None:
+            raise TelecamError(f"session {self.id[:8]}: not open")
+        return self.camera
+
+    @property
+    def flying(self) -> bool:
+        return self.wp is not None and self.camera is not None and self.camera.flying(self.wp.time)
+
+    @property
+    def masked(self) -> bool:
+        """Whether the frame is to be shown black now (the mode masks automatic moves)."""
+        return self.camera is not None and self.camera.masked
+
+    def open(self) -> None:
+        """Build the workplace and the camera mode, and start the first trial."""
+        self.wp = Workplace(self.task, width=self.config.width, height=self.config.height)
+        self._new_camera()
+        self._start_trial()
+
+    def close(self) -> None:
+        if self.wp is not None:
+            self.wp.close()
+            self.wp = None
+
+    def step(self, elapsed: float) -> None:
+        """Apply the queued messages, then advance the simulation by ``elapsed`` wall-clock seconds."""
+        with self._lock:
+            messages = list(self._inbox)
+            self._inbox.clear()
+            release, self._release = self._release, False
+        if release:
+            self._held, self.applied_seq, self._held_at = Control(0), 0, self._clock()
+        for message in messages:
+            try:
+                self._handle(message)
+            except TelecamError as e:
+                self.reject(str(e))
+            self.applied_seq = max(self.applied_seq, getattr(message, "seq", 0))
+        self._debt = min(self._debt + max(float(elapsed), 0.0), MAX_STEP_S)
+        steps = int(self._debt / TIMESTEP_S + 1e-9)
+        if steps < 1:
+            return
+        dt = steps * TIMESTEP_S
+        self._debt -= dt
+        self._release_stale()
+        self._arbitrate()
+        try:
+            self._advance(dt)
+        except TelecamError as e:
+            self.reject(str(e))
+        self._measure_speed(dt)
+
+    def render(self) -> NDArray[np.uint8] | None:
+        """The operator's frame ``(height, width, 3)``, or ``None`` while it is masked."""
+        return None if self.masked else self.workplace.render()
+
+    def reject(self, reason: str) -> None:
+        """Tell the page (and the log) that something it asked for was refused."""
+        self.rejected += 1
+        log.info("session %s: refused: %s", self.id[:8], reason)
+        self._post({"type": "rejected", "reason": reason}, None)
+
+    def status(self) -> dict[str, Any]:
+        """The session now, for the page (see :func:`telecam.station.reports.status_message`)."""
+        wp = self.workplace
+        msg = status_message(wp, self.link.view(wp), task=self.task, mode=self.mode, trial=self.trial,
+                             owner=self._owner, flying=self.flying, masked=self.masked, seq=self.applied_seq,
+                             model_version=self.serving.version, recorded=self.recorded)  # fmt: skip
+        msg["gripper"]["stationary"] = self._stationary()
+        return msg
+
+    # -- messages -----------------------------------------------------------------------------------
+    def _handle(self, message: Message) -> None:
+        if isinstance(message, Control):
+            if message.seq >= self._held.seq:
+                self._held, self._held_at = message, self._clock()
+        elif isinstance(message, Toggle):
+            self._final_action()
+        elif isinstance(message, Request):
+            if not self.link.takes_requests:
+                raise TelecamError(f"view request: the {self.mode!r} camera mode has no view requests")
+            if self._owner == "gripper":
+                raise TelecamError("view request: release the gripper trigger first (alternating control)")
+            self._request = True
+        elif isinstance(message, NextView):
+            if not self.link.offers_alternatives:
+                raise TelecamError(f"next view: the {self.mode!r} camera mode offers no alternative views")
+            self._next = True
+        elif isinstance(message, Reset):
+            self._reset(message.task, message.mode)
+
+    def _reset(self, task: str | None, mode: str | None) -> None:
+        if task is not None and task not in TASKS:
+            raise UnknownChoiceError("task", task, TASKS)
+        if mode is not None and mode not in MODES:
+            raise UnknownChoiceError("camera mode", mode, MODES)
+        if task is not None and task != self.task:
+            self.workplace.close()
+            self.task = task
+            self.wp = Workplace(task, width=self.config.width, height=self.config.height)
+        if mode is not None and mode != self.mode:
+            self.mode = mode
+            self._new_camera()
+        self._start_trial()
+
+    def _new_camera(self) -> None:
+        a = self.config.alternatives
+        self.camera = CameraLink(self.mode, predictor=self.predictor, rng=self._rng, alternatives=a, post=self._post,
+                                 reject=self.reject)  # fmt: skip
+
+    def _start_trial(self) -> None:
+        wp = self.workplace
+        seed = int(self._rng.integers(2**31)) if self.config.randomize else None
+        wp.reset(seed, randomize=self.config.randomize)
+        self.link.reset()
+        self._owner, self._request, self._next = None, False, False
+        self._tcp, self._speed = None, 0.0
+        self.trial += 1
+        self._post({"type": "trial_start", "trial": self.trial, "task": self.task, "mode": self.mode}, None)
+
+    def _final_action(self) -> None:
+        wp = self.workplace
+        if wp.done:
+            raise TelecamError("final action: the trial is over; start a new trial (Enter)")
+        self.link.stop()
+        self._owner = None
+        attempt = wp.close_gripper() if wp.phase == "pick" else wp.open_gripper()
+        if attempt is None:
+            return
+        meta = attempt_meta(self.mode, self.id[:8], self.trial, self.link.prediction)
+        record_id = f"station-{self._run_id}-{self.id[:8]}-t{self.trial}-{attempt.action}{len(wp.attempts)}"
+        try:
+            record = wp.record_attempt(attempt, id=record_id, meta=meta)
+        except TelecamError as e:
+            self.reject(f"attempt not recorded: {e}")
+            self._post(outcome_message(attempt, wp.trial, None, meta.get("model_version")), None)
+        else:
+            self.recorded += 1
+            self._record(record)
+            self._post(outcome_message(attempt, wp.trial, record_id, meta.get("model_version")), None)
+        self.link.forget()
+        self.link.forget()
+
+    # -- control -------------------------------------------------------------------------------------
+    def _release_stale(self) -> None:
+        held = self._held
+        if (held.gripper.hold or held.camera.hold) and self._clock() - self._held_at > HOLD_TIMEOUT_S:
+            self._held = Control(held.seq)
+            self.reject(f"inputs released: no word from the page for {HOLD_TIMEOUT_S:g} s")
+
+    def _arbitrate(self) -> None:
+        g, c = self._held.gripper, self._held.camera
+        wp = self.workplace
+        if self._owner == "gripper" and not g.hold:
+            self._owner = None
+            wp.end_gripper_hold()
+        elif self._owner == "camera" and not c.hold:
+            self._owner = None
+        if self._owner is None:
+            if g.hold and not wp.done:
+                self._owner = "gripper"
+                self.link.stop()
+                self._request = self._next = False
+                wp.begin_gripper_hold()
+            elif c.hold:
+                self._owner = "camera"
+
+    def _advance(self, dt: float) -> None:
+        wp = self.workplace
+        if self._owner == "gripper":
+            g = self._held.gripper
+            t0 = wp.time
+            if g.moving:
+                velocity = np.asarray(g.move) * self.config.gripper_speed
+                wp.move_gripper(GripperCommand(velocity, g.yaw * self.config.yaw_rate, dt))
+            else:
+                wp.wait(dt)
+            if self.mode == "dynamic":  # Dyna-Cam follows the gripper
+                self._camera_tick(t0, dt, follow=True)
+            return
+        busy = self._owner == "camera" or self._request or self._next or self.flying or self.mode == "dynamic"
+        if busy:
+            self._camera_tick(wp.time, dt)
+        else:
+            wp.wait(dt)
+
+    def _stationary(self) -> bool:
+        return self._owner != "gripper" and self._speed < STATIONARY_SPEED
+
+    def _camera_tick(self, t0: float, dt: float, *, follow: bool = False) -> None:
+        request, self._request = self._request, False
+        next_view, self._next = self._next, False
+        c = self._held.camera
+        manual = np.asarray(c.dir) if self._owner == "camera" and c.pushed else None
+        self.link.tick(self.workplace, t0, dt, manual=manual, request=request, stationary=self._stationary(),
+                       follow=follow, next_view=next_view)  # fmt: skip
+
+    def _measure_speed(self, dt: float) -> None:
+        tcp = self.workplace.gripper().position
+        if self._tcp is not None:
+            self._speed = float(np.linalg.norm(tcp - self._tcp)) / dt
+        self._tcp = tcp

@@ -1,0 +1,362 @@
+// telecam station page: video, keyboard and gamepad input, the session's messages.
+// Protocol: see src/telecam/station/protocol.py. Plain JS, no build step.
+"use strict";
+
+(() => {
+  const HEADER_BYTES = 24;
+  const KEEPALIVE_MS = 250;         // held inputs are repeated this often (the station releases silent holds)
+  const REQUEST_HOLD_MS = 300;      // the camera trigger held this long with no direction asks for a view
+  const DEADZONE = 0.15;            // gamepad sticks
+  const MAX_SAMPLES = 500;
+
+  const $ = (id) => document.getElementById(id);
+  const canvas = $("view");
+  const ctx2d = canvas.getContext("2d", { alpha: false });
+  const params = new URLSearchParams(location.search);
+  const token = params.get("token");
+
+  // What tests and the benchmark read (window.telecam).
+  const T = window.telecam = {
+    hello: null, status: null, connected: false, frames: 0, lastFrame: null, fps: 0,
+    predictions: [], trials: [], recorded: [], rejected: [], models: [], errors: [],
+    delays: [], shownDelays: [], transit: [], decode: [], seq: 0,
+    pending: () => pending.size,
+  };
+
+  let ws = null;
+  let retryMs = 500;
+  let stopRetry = false;
+  const pending = new Map();        // input seq -> performance.now() of the input
+  const keys = new Set();
+  let lastSent = "";
+  let keepalive = null;
+  let camHold = { down: false, since: 0, usedDir: false, requested: false, timer: null };
+  let pad = { gripper: false, camera: false, move: [0, 0, 0], yaw: 0, dir: [0, 0], buttons: [] };
+  let padCam = { down: false, since: 0, usedDir: false, requested: false };
+
+  // ---- connection ---------------------------------------------------------------------------
+  function connect() {
+    const q = new URLSearchParams();
+    const sid = sessionStorage.getItem("telecam.session");
+    if (sid) q.set("session", sid);
+    if (token) q.set("token", token);
+    ws = new WebSocket(`${location.protocol === "https:" ? "wss" : "ws"}://${location.host}/ws?${q}`);
+    ws.binaryType = "arraybuffer";
+    ws.onopen = () => { retryMs = 500; setConn(true, "connected"); };
+    ws.onclose = (ev) => {
+      T.connected = false;
+      setConn(false, ev.code === 4409 ? "taken over by another tab" : `disconnected (${ev.code})`);
+      releaseAll(false);
+      if (ev.code === 4409 || stopRetry) return;
+      setTimeout(connect, retryMs);
+      retryMs = Math.min(retryMs * 2, 8000);
+    };
+    ws.onmessage = (ev) => (typeof ev.data === "string" ? onText(JSON.parse(ev.data)) : onFrame(ev.data));
+  }
+
+  function send(obj) {
+    if (ws && ws.readyState === WebSocket.OPEN) ws.send(JSON.stringify(obj));
+  }
+
+  function setConn(on, text) {
+    const el = $("connection");
+    el.textContent = text;
+    el.className = `pill ${on ? "on" : "off"}`;
+  }
+
+  // ---- video ----------------------------------------------------------------------------------
+  let decoding = false;
+  let queued = null;
+  let fpsCount = 0;
+  let fpsSince = performance.now();
+
+  function onFrame(buf, received) {
+    const at = received === undefined ? performance.now() : received;
+    if (decoding) { queued = [buf, at]; return; }   // keep only the newest while one decodes
+    decoding = true;
+    draw(buf, at).finally(() => {
+      decoding = false;
+      if (queued) { const [next, t] = queued; queued = null; onFrame(next, t); }
+    });
+  }
+
+  async function draw(buf, received) {
+    const view = new DataView(buf);
+    const frame = view.getUint32(4, true);
+    const seq = view.getUint32(8, true);
+    const masked = (view.getUint32(12, true) & 1) === 1;
+    push(T.transit, performance.timeOrigin + received - view.getFloat64(16, true));  // station -> page, ms
+    const bitmap = await createImageBitmap(new Blob([new Uint8Array(buf, HEADER_BYTES)], { type: "image/jpeg" }));
+    if (canvas.width !== bitmap.width || canvas.height !== bitmap.height) {
+      canvas.width = bitmap.width; canvas.height = bitmap.height;
+    }
+    ctx2d.drawImage(bitmap, 0, 0);
+    bitmap.close();
+    const now = performance.now();
+    push(T.decode, now - received);  // arrival -> drawn, ms (includes waiting for a decode under way)
+    send({ type: "ack", frame });
+    T.frames += 1;
+    T.lastFrame = { frame, seq, masked, at: now };
+    const reached = [];
+    for (const [s, t] of pending) if (s <= seq) { reached.push(now - t); pending.delete(s); }
+    if (reached.length) {
+      push(T.delays, Math.max(...reached));
+      requestAnimationFrame(() => push(T.shownDelays, performance.now() - now + Math.max(...reached)));
+    }
+    fpsCount += 1;
+    if (now - fpsSince >= 1000) {
+      T.fps = (1000 * fpsCount) / (now - fpsSince);
+      fpsCount = 0; fpsSince = now;
+      const d = T.delays.slice(-20);
+      const med = d.length ? d.slice().sort((a, b) => a - b)[Math.floor(d.length / 2)] : NaN;
+      $("stream").textContent = `${T.fps.toFixed(1)} fps · delay ${isNaN(med) ? "–" : med.toFixed(0)} ms`;
+    }
+  }
+
+  function push(list, value) { list.push(value); if (list.length > MAX_SAMPLES) list.shift(); }
+
+  // ---- messages from the station ----------------------------------------------------------------
+  function onText(m) {
+    switch (m.type) {
+      case "hello": return onHello(m);
+      case "status": return onStatus(m);
+      case "prediction": return onPrediction(m);
+      case "trial": return onTrial(m);
+      case "trial_start": banner(null); return log(`trial ${m.trial}: ${m.task}, ${m.mode} camera`);
+      case "recorded": push(T.recorded, m); return log(`recorded ${m.id} (row ${m.row}, ${m.total} in the database)`);
+      case "model": push(T.models, m); $("model").textContent = `model v${m.version}`;
+        return log(`the serving model is now v${m.version}`);
+      case "rejected": push(T.rejected, m); return log(`refused: ${m.reason}`);
+      case "camera": return log(`camera: ${m.event}`);
+      case "error": push(T.errors, m); banner(m.message, "bad"); return log(`error: ${m.message}`);
+      default: return undefined;
+    }
+  }
+
+  function onHello(m) {
+    T.hello = m; T.connected = true;
+    sessionStorage.setItem("telecam.session", m.session);
+    fill($("task"), m.tasks, m.task);
+    fill($("mode"), m.modes, m.mode);
+    $("model").textContent = `model v${m.model_version}`;
+    pending.clear(); T.seq = 0; lastSent = "";
+    log(`${m.resumed ? "resumed" : "new"} session ${m.session.slice(0, 8)} (${m.width}x${m.height} at ${m.fps} fps)`);
+  }
+
+  function fill(select, values, current) {
+    select.replaceChildren(...values.map((v) => new Option(v, v, false, v === current)));
+  }
+
+  function onStatus(m) {
+    T.status = m;
+    $("s-trial").textContent = m.trial;
+    $("s-phase").textContent = m.phase + (m.flying ? " (camera flying)" : "");
+    $("s-time").textContent = `${m.time.toFixed(1)} s`;
+    const p = m.gripper.position.map((v) => v.toFixed(3)).join(", ");
+    $("s-gripper").textContent = `(${p}) m, ${m.gripper.yaw_deg.toFixed(0)}°, open ${(m.gripper.opening * 1000).toFixed(0)} mm`;
+    $("s-camera").textContent = `θ ${m.camera.theta.toFixed(1)}°, φ ${m.camera.phi.toFixed(1)}°, r ${m.camera.r.toFixed(2)} m`;
+    $("s-records").textContent = `${m.recorded} this session`;
+    $("model").textContent = `model v${m.model_version}`;
+    if (document.activeElement !== $("task") && $("task").value !== m.task) $("task").value = m.task;
+    if (document.activeElement !== $("mode") && $("mode").value !== m.mode) $("mode").value = m.mode;
+    const o = $("owner");
+    o.textContent = m.owner ? `${m.owner} control` : (m.flying ? "camera flying" : "no control");
+    o.className = `overlay ${m.owner || ""}`;
+  }
+
+  function onPrediction(m) {
+    push(T.predictions, m);
+    const li = document.createElement("li");
+    const who = m.version === null ? `${m.mode} (no model)` : `model v${m.version}`;
+    const alt = m.alternatives ? ` · view ${m.index + 1}/${m.alternatives}` : "";
+    const score = m.score === null ? "" : ` · score ${m.score.toFixed(2)}`;
+    li.textContent = `${who}: θ ${m.theta.toFixed(0)}°, φ ${m.phi.toFixed(0)}°${score}${alt}`;
+    $("predictions").prepend(li);
+  }
+
+  function onTrial(m) {
+    push(T.trials, m);
+    const row = document.createElement("tr");
+    const cells = [T.status ? T.status.trial : "", m.action, m.success ? "success" : "failure",
+      m.iou === null ? "–" : m.iou.toFixed(2), m.task_time.toFixed(1), m.camera_time.toFixed(1),
+      m.model_version === null ? "–" : `v${m.model_version}`];
+    cells.forEach((c, i) => {
+      const td = document.createElement("td");
+      td.textContent = c;
+      if (i === 2) td.className = m.success ? "ok" : "bad";
+      row.append(td);
+    });
+    $("trials").tBodies[0].prepend(row);
+    const what = m.action === "pick" ? "Pick" : `Place (IoU ${m.iou === null ? "–" : m.iou.toFixed(2)})`;
+    banner(`${what}: ${m.success ? "success" : "failure"}${m.done ? " — trial over, Enter for a new one" : ""}`,
+      m.success ? "ok" : "bad");
+  }
+
+  function banner(text, kind) {
+    const b = $("banner");
+    b.hidden = !text;
+    b.textContent = text || "";
+    b.className = kind || "";
+  }
+
+  function log(text) {
+    const li = document.createElement("li");
+    li.textContent = `${new Date().toLocaleTimeString()} ${text}`;
+    const list = $("log");
+    list.prepend(li);
+    while (list.children.length > 50) list.lastChild.remove();
+  }
+
+  // ---- input ---------------------------------------------------------------------------------------
+  const MOVE_KEYS = { KeyD: [0, 1], KeyA: [0, -1], KeyW: [1, 1], KeyS: [1, -1], KeyF: [2, 1], KeyR: [2, -1] };
+  const DIR_KEYS = { ArrowRight: [0, 1], ArrowLeft: [0, -1], ArrowUp: [1, 1], ArrowDown: [1, -1] };
+  const HANDLED = new Set(["ShiftLeft", "ShiftRight", "KeyC", "KeyQ", "KeyE", "Space", "KeyV", "KeyN", "Enter",
+    "Escape", ...Object.keys(MOVE_KEYS), ...Object.keys(DIR_KEYS)]);
+
+  function clamp1(v) { return Math.max(-1, Math.min(1, v)); }
+
+  function control() {
+    const kGrip = keys.has("ShiftLeft") || keys.has("ShiftRight");
+    const kCam = keys.has("KeyC");
+    const move = [0, 0, 0];
+    const dir = [0, 0];
+    for (const [code, [axis, sign]] of Object.entries(MOVE_KEYS)) if (keys.has(code)) move[axis] += sign;
+    for (const [code, [axis, sign]] of Object.entries(DIR_KEYS)) if (keys.has(code)) dir[axis] += sign;
+    let yaw = (keys.has("KeyQ") ? 1 : 0) - (keys.has("KeyE") ? 1 : 0);
+    const gripper = kGrip || pad.gripper;
+    const camera = kCam || pad.camera;
+    if (pad.gripper) { for (let i = 0; i < 3; i++) move[i] += pad.move[i]; yaw += pad.yaw; }
+    if (pad.camera) { dir[0] += pad.dir[0]; dir[1] += pad.dir[1]; }
+    const n = Math.hypot(dir[0], dir[1]);
+    if (n > 1) { dir[0] /= n; dir[1] /= n; }
+    return {
+      gripper: { hold: gripper, move: gripper ? move.map(clamp1) : [0, 0, 0], yaw: gripper ? clamp1(yaw) : 0 },
+      camera: { hold: camera, dir: camera ? dir.map(clamp1) : [0, 0] },
+    };
+  }
+
+  function nextSeq() { T.seq += 1; return T.seq; }
+
+  function sendControl(force) {
+    const c = control();
+    const text = JSON.stringify(c);
+    if (!force && text === lastSent) return;
+    const seq = nextSeq();
+    if (text !== lastSent) pending.set(seq, performance.now());
+    lastSent = text;
+    send({ type: "control", seq, ...c });
+    const held = c.gripper.hold || c.camera.hold;
+    if (held && !keepalive) keepalive = setInterval(() => sendControl(true), KEEPALIVE_MS);
+    if (!held && keepalive) { clearInterval(keepalive); keepalive = null; }
+  }
+
+  function action(type, extra) {
+    const seq = nextSeq();
+    pending.set(seq, performance.now());
+    send({ type, seq, ...(extra || {}) });
+  }
+
+  function releaseAll(notify) {
+    keys.clear();
+    pad = { ...pad, gripper: false, camera: false };
+    if (camHold.timer) clearTimeout(camHold.timer);
+    camHold = { down: false, since: 0, usedDir: false, requested: false, timer: null };
+    if (notify) sendControl(false);
+  }
+
+  function cameraDown() {
+    const pushed = Object.keys(DIR_KEYS).some((code) => keys.has(code));
+    camHold = { down: true, since: performance.now(), usedDir: pushed, requested: false, timer: null };
+    camHold.timer = setTimeout(() => {
+      if (camHold.down && !camHold.usedDir && !camHold.requested) { camHold.requested = true; action("request"); }
+    }, REQUEST_HOLD_MS);
+  }
+
+  function cameraUp() {
+    if (camHold.timer) clearTimeout(camHold.timer);
+    if (camHold.down && !camHold.usedDir && !camHold.requested) action("request");
+    camHold.down = false;
+  }
+
+  function typing(ev) {
+    const t = ev.target;
+    return t && (t.tagName === "SELECT" || t.tagName === "INPUT" || t.tagName === "TEXTAREA");
+  }
+
+  window.addEventListener("keydown", (ev) => {
+    if (typing(ev) || !HANDLED.has(ev.code)) return;
+    ev.preventDefault();
+    if (ev.repeat) return;
+    switch (ev.code) {
+      case "Space": return action("toggle");
+      case "KeyV": return action("request");
+      case "KeyN": return action("next");
+      case "Enter": return reset();
+      case "Escape": return releaseAll(true);
+      case "KeyC": keys.add(ev.code); cameraDown(); return sendControl(false);
+      default:
+        keys.add(ev.code);
+        if (ev.code in DIR_KEYS && camHold.down) camHold.usedDir = true;
+        return sendControl(false);
+    }
+  });
+
+  window.addEventListener("keyup", (ev) => {
+    if (!keys.has(ev.code)) return;
+    ev.preventDefault();
+    keys.delete(ev.code);
+    if (ev.code === "KeyC") cameraUp();
+    sendControl(false);
+  });
+
+  window.addEventListener("blur", () => releaseAll(true));
+  document.addEventListener("visibilitychange", () => { if (document.hidden) releaseAll(true); });
+
+  function reset() {
+    action("reset", { task: $("task").value, mode: $("mode").value });
+    canvas.focus();
+  }
+  $("reset").addEventListener("click", reset);
+  $("task").addEventListener("change", reset);
+  $("mode").addEventListener("change", reset);
+
+  // ---- gamepad (standard mapping) -------------------------------------------------------------------
+  function axis(v) { return Math.abs(v) < DEADZONE ? 0 : v; }
+
+  function pollPad() {
+    const gp = Array.from(navigator.getGamepads ? navigator.getGamepads() : []).find((g) => g && g.connected);
+    if (gp) {
+      const b = (i) => (gp.buttons[i] ? gp.buttons[i].value > 0.5 || gp.buttons[i].pressed : false);
+      const ax = (i) => axis(gp.axes[i] || 0);
+      const was = pad.buttons;
+      const now = gp.buttons.map((_, i) => b(i));
+      const edge = (i) => now[i] && !was[i];
+      const dpad = [(b(15) ? 1 : 0) - (b(14) ? 1 : 0), (b(12) ? 1 : 0) - (b(13) ? 1 : 0)];
+      const next = {
+        gripper: b(6), camera: b(7),
+        move: [ax(0), -ax(1), ax(3)], yaw: (b(4) ? 1 : 0) - (b(5) ? 1 : 0),
+        dir: [ax(2) + dpad[0], -ax(3) + dpad[1]], buttons: now,
+      };
+      const pushed = Math.hypot(next.dir[0], next.dir[1]) > 0;
+      if (next.camera && !pad.camera) padCam = { down: true, since: performance.now(), usedDir: false, requested: false };
+      if (next.camera && pushed) padCam.usedDir = true;
+      if (next.camera && !padCam.usedDir && !padCam.requested && performance.now() - padCam.since > REQUEST_HOLD_MS) {
+        padCam.requested = true; action("request");
+      }
+      if (!next.camera && pad.camera && !padCam.usedDir && !padCam.requested) action("request");
+      pad = next;
+      if (edge(0)) action("toggle");
+      if (edge(2)) action("request");
+      if (edge(3)) action("next");
+      if (edge(9)) reset();
+      sendControl(false);
+    }
+    requestAnimationFrame(pollPad);
+  }
+  window.addEventListener("gamepadconnected", (e) => log(`gamepad: ${e.gamepad.id}`));
+
+  window.addEventListener("beforeunload", () => { stopRetry = true; });
+  canvas.focus();
+  connect();
+  requestAnimationFrame(pollPad);
+})();

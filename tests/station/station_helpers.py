@@ -1,0 +1,97 @@
+"""Helpers of the station tests: a fixed predictor, a tiny checkpoint, a session without a server."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from telecam.data.record import ControlSequence
+from telecam.data.state import ManipulationState
+from telecam.geometry import Viewpoint
+from telecam.model.api import ScoredView
+from telecam.station.config import StationConfig
+from telecam.station.serving import ServingModel
+from telecam.station.session import Session
+
+TINY_CONFIG = {"hidden": (32, 32), "motion_hidden": 16, "motion_dim": 8, "n_sphere": 300}
+"""A model small enough to train in about a second (the station does not care how good it is)."""
+
+
+class FixedPredictor:
+    """Always the same ranked views about the state's target (implements ``Predictor``)."""
+
+    def __init__(self, views: list[tuple[Viewpoint, float]]) -> None:
+        self.views = views
+        self.calls = 0
+
+    def predict(self, state: ManipulationState, top_k: int = 1) -> list[ScoredView]:
+        self.calls += 1
+        out = [ScoredView(v, v.position(state.target.position), s) for v, s in self.views]
+        return sorted(out, key=lambda v: -v.score)[:top_k]
+
+
+def make_tiny_model(out: Path, sequences: int = 16) -> Path:
+    """Train and save a tiny checkpoint (version 0) into ``out``."""
+    from telecam.model.checkpoint import save_checkpoint
+    from telecam.model.config import ModelConfig
+    from telecam.operators import generate
+    from telecam.training.config import TrainConfig
+    from telecam.training.dataset import TrainingSet
+    from telecam.training.loop import train_network
+
+    cfg = ModelConfig(**TINY_CONFIG)  # type: ignore[arg-type]
+    net = train_network(TrainingSet.build(generate(sequences, seed=0), cfg), cfg, TrainConfig(epochs=1, progress=False))
+    save_checkpoint(out, net, cfg, {"version": 0})
+    return out
+
+
+class FakeClock:
+    """A clock the test moves by hand (seconds)."""
+
+    def __init__(self) -> None:
+        self.now = 0.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+class Harness:
+    """A :class:`Session` with its records and messages collected, stepped by hand."""
+
+    def __init__(self, *, predictor: Any = None, clock: Callable[[], float] | None = None, **config: Any) -> None:
+        settings = {"width": 64, "height": 36, "task": "pick", "mode": "assist", "db": Path("unused.db"), **config}
+        self.config = StationConfig(**settings)
+        views = [(Viewpoint.from_degrees(40.0, 70.0), 0.9), (Viewpoint.from_degrees(75.0, -30.0), 0.6)]
+        self.predictor = predictor or FixedPredictor(views)
+        self.serving = ServingModel(self.predictor, 7, swap_every=5)
+        self.records: list[ControlSequence] = []
+        self.messages: list[dict[str, Any]] = []
+        kwargs = {"clock": clock} if clock is not None else {}
+        self.session = Session("S" * 22, self.config, self.serving, record=self.records.append,
+                               post=lambda m, key=None: self.messages.append(m), **kwargs)  # fmt: skip
+
+    def __enter__(self) -> Harness:
+        self.session.open()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.session.close()
+
+    def run(self, seconds: float, dt: float = 1 / 30) -> None:
+        """Step the session for ``seconds`` of wall-clock time in ticks of ``dt``."""
+        for _ in range(round(seconds / dt)):
+            self.session.step(dt)
+
+    def of_type(self, kind: str) -> list[dict[str, Any]]:
+        return [m for m in self.messages if m.get("type") == kind]
+
+
+def right_up(view: Viewpoint) -> tuple[np.ndarray, np.ndarray]:
+    """The viewing frame's right and up axes (world) for ``view``."""
+    from telecam.sim.viewing import view_axes
+
+    axes = view_axes(view)
+    return axes[:, 0], axes[:, 1]
