@@ -1,0 +1,137 @@
+"""Attempts: from a view request to the final action (paper Sec. 3.2.2's control sequences).
+
+A *segment* begins when the operator takes camera control (a view request): it holds the
+manipulation state of that moment and the camera positions visited, row 0 the view at the
+request. Gripper motion ends the segment (it takes no more rows) but keeps it: a final action
+(close = pick, open while holding = place) turns the latest segment into a
+:class:`FinishedAttempt`, so the trajectory always ends at the view of the final action.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from telecam.data.record import SOURCES, ControlSequence
+from telecam.data.state import ManipulationState, record_attempt
+from telecam.errors import CommandError
+
+__all__ = ["AttemptRecorder", "FinishedAttempt", "Source"]
+
+Source = Literal["auto", "manual"]
+SAME_TIME_S = 1e-9
+"""Camera placements closer in time than this replace the previous row."""
+INSTANT_S = 1e-3
+"""An instant camera jump right at the request is recorded this many seconds after it."""
+
+
+@dataclass(frozen=True, eq=False)
+class FinishedAttempt:
+    """One attempt: the state at the request, the camera ``trajectory`` ``(K + 1, 4)`` rows
+    ``[t, x, y, z]`` (seconds from the request, world metres), one source per row, the action
+    and whether it succeeded; ``iou`` for a placement."""
+
+    state: ManipulationState
+    trajectory: NDArray[np.float64]
+    sources: tuple[Source, ...]
+    action: Literal["pick", "place"]
+    success: bool
+    sim_task: str
+    request_time: float
+    iou: float | None = None
+
+    def to_record(self, id: str, meta: Mapping[str, Any] | None = None) -> ControlSequence:
+        """The telecam-sequence v1 record, through :func:`telecam.data.state.record_attempt`.
+
+        ``meta`` gains ``sim_task``, ``request_time`` (simulated seconds since the reset) and,
+        for a placement, ``iou``; the caller's keys win.
+        """
+        extra: dict[str, Any] = {"sim_task": self.sim_task, "request_time": round(self.request_time, 6)}
+        if self.iou is not None:
+            extra["iou"] = round(self.iou, 6)
+        meta = {**extra, **(meta or {})}
+        return record_attempt(self.state, self.trajectory, success=self.success, id=id, sources=self.sources, meta=meta)
+
+
+class AttemptRecorder:
+    """Keeps the latest segment of the current phase; see the module docstring."""
+
+    def __init__(self) -> None:
+        self._clear()
+
+    def _clear(self) -> None:
+        self._state: ManipulationState | None = None
+        self._rows: list[list[float]] = []
+        self._sources: list[Source] = []
+        self._start = 0.0
+        self._open = False
+
+    @property
+    def active(self) -> bool:
+        """Whether a segment takes camera rows now."""
+        return self._open
+
+    def begin(self, state: ManipulationState, time: float, source: Source) -> None:
+        """Start a segment at simulated ``time`` from ``state`` (its camera is row 0)."""
+        _check_source(source)
+        self._state = state
+        self._rows = [[0.0, *state.camera.tolist()]]
+        self._sources = [source]
+        self._start = time
+        self._open = True
+
+    def add(self, time: float, position: ArrayLike, source: Source) -> None:
+        """Append the camera ``position`` (shape ``(3,)``) reached at simulated ``time``."""
+        _check_source(source)
+        if not self._open:
+            raise CommandError("attempt: no view request is open; begin a segment first")
+        t = time - self._start
+        xyz = [float(x) for x in np.asarray(position, dtype=np.float64)]
+        if t - self._rows[-1][0] <= SAME_TIME_S:
+            if len(self._rows) > 1:  # no time passed: the new position replaces the last one
+                self._rows[-1][1:], self._sources[-1] = xyz, source
+                return
+            t = INSTANT_S  # an instant jump right at the request
+        self._rows.append([t, *xyz])
+        self._sources.append(source)
+
+    def close(self) -> None:
+        """The gripper moved: the segment takes no more rows (it is kept for the final action)."""
+        self._open = False
+
+    def finish(
+        self,
+        fallback: ManipulationState,
+        time: float,
+        source: Source,
+        *,
+        action: Literal["pick", "place"],
+        success: bool,
+        sim_task: str,
+        iou: float | None = None,
+    ) -> FinishedAttempt:
+        """The attempt of a final action; without a segment, the one-row attempt of ``fallback``."""
+        if self._state is None:
+            self.begin(fallback, time, source)
+        state = self._state if self._state is not None else fallback
+        done = FinishedAttempt(
+            state=state,
+            trajectory=np.array(self._rows, dtype=np.float64),
+            sources=tuple(self._sources),
+            action=action,
+            success=success,
+            sim_task=sim_task,
+            request_time=self._start,
+            iou=iou,
+        )
+        self._clear()
+        return done
+
+
+def _check_source(source: str) -> None:
+    if source not in SOURCES:
+        raise CommandError(f"camera source: unknown {source!r}; choose one of: {', '.join(SOURCES)}")

@@ -1,0 +1,312 @@
+"""The remote workplace: one task's simulation under alternating control (paper Sec. 3.3).
+
+Only one of the camera and the gripper moves at a time. Gripper commands are velocities in
+the *viewing frame* captured when the gripper hold began (:meth:`Workplace.begin_gripper_hold`,
+implicit on the first :meth:`Workplace.move_gripper`); taking camera control ends the hold.
+The camera always looks at the current target object (the red cube while picking, the place
+target while placing) and stays inside the feasible region and its radius band; a request
+outside is clamped. ``close_gripper`` (a pick attempt) and ``open_gripper`` while holding (the
+release of a placement) are the *final actions*; each one finishes an attempt (see
+:mod:`telecam.sim.attempt`). Times are simulated seconds since :meth:`Workplace.reset`.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal, cast
+
+import mujoco
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from telecam.data.record import ControlSequence, Gripper, Target
+from telecam.data.state import ManipulationState
+from telecam.errors import CommandError, ConfigError
+from telecam.geometry.region import DEFAULT_REGION, FeasibleRegion
+from telecam.geometry.spherical import Viewpoint
+from telecam.sim import constants as C
+from telecam.sim.attempt import AttemptRecorder, FinishedAttempt, Source
+from telecam.sim.commands import CameraCommand, GripperCommand, as_vector, check_dt
+from telecam.sim.measures import TrialResult, placement_iou
+from telecam.sim.render import FrameRenderer
+from telecam.sim.rig import Rig
+from telecam.sim.tasks import TaskSpec, random_spec, task_spec
+from telecam.sim.viewing import clamp_view, point_camera, view_axes
+
+__all__ = ["Phase", "Workplace"]
+
+Phase = Literal["pick", "place", "done"]
+FloatArray = NDArray[np.float64]
+
+
+class Workplace:
+    """The simulated remote workplace of one task (one of :data:`telecam.sim.tasks.TASKS`).
+
+    ``width`` x ``height``: the default (and largest) frame size of :meth:`render`, pixels.
+    ``region``: the camera's feasible region. Call :meth:`reset` before use (the constructor
+    does one with the task's fixed initial state).
+    """
+
+    def __init__(
+        self,
+        task: str = "top-place",
+        *,
+        width: int = C.DEFAULT_WIDTH,
+        height: int = C.DEFAULT_HEIGHT,
+        region: FeasibleRegion = DEFAULT_REGION,
+    ) -> None:
+        self.spec: TaskSpec = task_spec(task)
+        self.task = task
+        self.width, self.height = int(width), int(height)
+        self.region = region
+        self.rig = Rig(self.spec, self.width, self.height)
+        self._mjv_camera = mujoco.MjvCamera()
+        self._renderer: FrameRenderer | None = None
+        self.attempts: list[FinishedAttempt] = []
+        self.reset()
+
+    # -- lifecycle ------------------------------------------------------------------------------
+    def reset(
+        self, seed: int | None = None, *, randomize: bool = False, view: Viewpoint | None = None
+    ) -> ManipulationState:
+        """Start a trial: the fixed initial state, or (``randomize``) cubes placed at random from
+        ``seed`` (Study 2); the camera at ``view`` (clamped) or the task's initial view."""
+        self.spec = random_spec(self.task, np.random.default_rng(seed)) if randomize else task_spec(self.task)
+        self.seed = seed
+        self.rig.lay_out(self.spec)
+        self._phase: Phase = "pick"
+        self._hold: FloatArray | None = None
+        self._camera_steps = 0
+        self._camera_source: Source = "manual"
+        self._pick_success: bool | None = None
+        self._iou: float | None = None
+        self._end: float | None = None
+        self._recorder = AttemptRecorder()
+        self.attempts = []
+        self._place_camera(view if view is not None else self.spec.view, None)
+        return self.manipulation_state()
+
+    def close(self) -> None:
+        """Free the renderer and its GL context (rendering again makes a new one)."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __enter__(self) -> Workplace:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- state ------------------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        """Simulated seconds since the reset."""
+        return self.rig.time
+
+    @property
+    def phase(self) -> Phase:
+        """``"pick"`` until the red cube is held, then ``"place"``; ``"done"`` after the last final action."""
+        return self._phase
+
+    @property
+    def done(self) -> bool:
+        return self._phase == "done"
+
+    @property
+    def camera_view(self) -> Viewpoint:
+        """The camera's view about the point it looks at (inside the feasible region)."""
+        return self._view
+
+    @property
+    def camera_position(self) -> FloatArray:
+        """The camera's position in the world, shape ``(3,)``, metres."""
+        return self._view.position(self._centre)
+
+    @property
+    def camera_frame(self) -> FloatArray:
+        """The current viewing frame ``(3, 3)``, columns right, up, back (world)."""
+        return view_axes(self._view)
+
+    def target(self) -> Target:
+        """The current target object: the red cube while picking, the place target while placing."""
+        area = self.rig.target_area()
+        if self._phase == "pick" or area is None:
+            pos, quat = self.rig.body_pose(self.rig.red)
+            return Target(pos, quat, C.CUBE_SYMMETRY)
+        return Target(area.centre, area.quaternion, C.CUBE_SYMMETRY)
+
+    def gripper(self) -> Gripper:
+        """The gripper's TCP pose and finger opening now."""
+        pos, quat = self.rig.gripper_pose()
+        return Gripper(pos, quat, self.rig.opening())
+
+    def manipulation_state(self) -> ManipulationState:
+        """The state the viewpoint model is given (paper Sec. 3.2.1): current view, gripper pose and
+        opening, the last ``HISTORY_SECONDS`` of gripper poses at ``HISTORY_RATE_HZ``, the target."""
+        task: Literal["pick", "place"] = "pick" if self._phase == "pick" else "place"
+        if self._phase == "done":
+            task = self.spec.kind if self._pick_success else "pick"
+        return ManipulationState(task, self.target(), self.gripper(), self.rig.history(), self.camera_position)
+
+    def iou(self) -> float:
+        """IoU of the red cube's top face with the place target now (0 unless it rests at the target's level)."""
+        area = self.rig.target_area()
+        if area is None:
+            raise ConfigError(f"task {self.task!r} has no place target to measure an IoU against")
+        pos, quat = self.rig.body_pose(self.rig.red)
+        return placement_iou(pos, quat, area.centre[:2], area.yaw, area.surface_z)
+
+    @property
+    def trial(self) -> TrialResult:
+        """The trial's measures so far (final once :attr:`done`)."""
+        end = self._end if self._end is not None else self.time
+        if self.spec.kind == "pick":
+            success = bool(self._pick_success)
+        else:
+            success = self._iou is not None and TrialResult.placed(self._iou)
+        camera = self._camera_steps * C.TIMESTEP_S
+        return TrialResult(self.task, self.done, success, self._pick_success, self._iou, end, camera)
+
+    # -- camera -------------------------------------------------------------------------------------
+    def request_view(self) -> ManipulationState:
+        """The operator asks for a view: a new attempt segment starts from the state of now
+        (the first camera motion after gripper motion makes this request implicitly)."""
+        self.end_gripper_hold()
+        state = self.manipulation_state()
+        self._recorder.begin(state, self.time, self._camera_source)
+        return state
+
+    def set_camera(
+        self, view: Viewpoint, *, look_at: ArrayLike | None = None, dt: float = 0.0, source: Source = "manual"
+    ) -> Viewpoint:
+        """Move the camera to ``view`` about ``look_at`` (default: the current target object),
+        clamped into the feasible region, reached after ``dt`` seconds (0: at once; the gripper
+        stands still meanwhile). Returns the view taken. Ends any gripper hold."""
+        if not isinstance(view, Viewpoint):
+            raise CommandError(f"camera view: expected a Viewpoint, got {type(view).__name__}")
+        centre = None if look_at is None else as_vector(look_at, 3, "camera look_at")
+        dt = 0.0 if dt == 0 else check_dt(dt, "camera dt")
+        if source not in ("auto", "manual"):
+            raise CommandError(f"camera source: unknown {source!r}; choose one of: auto, manual")
+        self.end_gripper_hold()
+        if not self._recorder.active and self._phase != "done":
+            self.request_view()
+        taken = self._place_camera(view, centre)
+        if dt > 0:
+            self._camera_steps += self.rig.advance(dt)
+        if self._phase != "done":
+            self._recorder.add(self.time, self.camera_position, source)
+        self._camera_source = source
+        return taken
+
+    def move_camera(self, command: CameraCommand, *, source: Source = "manual") -> Viewpoint:
+        """Move the camera at the command's rates on the sphere (the manual trackpad)."""
+        if not isinstance(command, CameraCommand):
+            raise CommandError(f"camera command: expected a CameraCommand, got {type(command).__name__}")
+        v = self._view
+        dtheta, dphi, dr = command.rates * command.dt
+        target = Viewpoint(float(np.clip(v.theta + dtheta, 0.0, np.pi)), v.phi + dphi, max(v.r + dr, 1e-3))
+        return self.set_camera(target, look_at=self._centre if self._looks_away else None, dt=command.dt, source=source)
+
+    def _place_camera(self, view: Viewpoint, centre: FloatArray | None) -> Viewpoint:
+        self._looks_away = centre is not None
+        self._centre = self.target().position if centre is None else centre
+        self._view = clamp_view(view, self.region)
+        point_camera(self._mjv_camera, self._view, self._centre)
+        return self._view
+
+    # -- gripper ---------------------------------------------------------------------------------------
+    def begin_gripper_hold(self) -> FloatArray:
+        """Press the gripper trigger: capture and return the viewing frame ``(3, 3)`` for commands."""
+        self._hold = self.camera_frame
+        self._recorder.close()
+        return self._hold.copy()
+
+    def end_gripper_hold(self) -> None:
+        """Release the gripper trigger (camera control may follow)."""
+        self._hold = None
+
+    def move_gripper(
+        self, command: GripperCommand | ArrayLike, yaw_rate: float = 0.0, dt: float = 0.1
+    ) -> GripperCommand:
+        """Move the gripper: a :class:`GripperCommand`, or its ``velocity`` (3,) m/s in the viewing
+        frame with ``yaw_rate`` rad/s and ``dt`` s. The TCP stays in the workspace box. Returns the
+        command as applied (speeds clamped)."""
+        cmd = command if isinstance(command, GripperCommand) else GripperCommand(cast(Any, command), yaw_rate, dt)
+        self._check_running("move the gripper")
+        frame = self._hold if self._hold is not None else self.begin_gripper_hold()
+        self.rig.advance(cmd.dt, np.append(frame @ cmd.velocity, cmd.yaw_rate))
+        return cmd
+
+    def wait(self, dt: float) -> None:
+        """Let ``dt`` seconds pass with nothing commanded."""
+        self.rig.advance(check_dt(dt))
+
+    def close_gripper(self) -> FinishedAttempt:
+        """The pick attempt (final action): close the fingers, and hold the red cube if it lies between them."""
+        self._check_running("close the gripper")
+        if self._phase == "place":
+            raise CommandError("close the gripper: it already holds the red cube; open_gripper() places it")
+        self.end_gripper_hold()
+        before, t0 = self.manipulation_state(), self.time
+        self.rig.set_fingers(open_=False)
+        self.rig.advance(C.GRIPPER_CLOSE_S)
+        self._pick_success = self.rig.pads_touch_red()
+        attempt = self._recorder.finish(
+            before, t0, self._camera_source, action="pick", success=self._pick_success, sim_task=self.task
+        )
+        if self.spec.kind == "pick" or not self._pick_success:
+            self._finish()
+        else:
+            self._phase = "place"
+            self._place_camera(self._view, None)  # look at the place target from the same angles
+        self.attempts.append(attempt)
+        return attempt
+
+    def open_gripper(self) -> FinishedAttempt | None:
+        """Open the fingers. While holding the cube this is the placement (final action): the cube
+        is released, settles, and its IoU decides success. While picking it does nothing (``None``)."""
+        self._check_running("open the gripper")
+        if self._phase != "place":
+            return None
+        self.end_gripper_hold()
+        before, t0 = self.manipulation_state(), self.time
+        self.rig.set_fingers(open_=True)
+        self.rig.advance(C.RELEASE_SETTLE_S)
+        self._iou = self.iou()
+        attempt = self._recorder.finish(
+            before,
+            t0,
+            self._camera_source,
+            action="place",
+            success=TrialResult.placed(self._iou),
+            sim_task=self.task,
+            iou=self._iou,
+        )
+        self._finish()
+        self.attempts.append(attempt)
+        return attempt
+
+    def record_attempt(self, attempt: FinishedAttempt, id: str, meta: dict[str, Any] | None = None) -> ControlSequence:
+        """A telecam-sequence v1 record of ``attempt`` (via :func:`telecam.data.state.record_attempt`);
+        ``meta`` gains the sim task, the request time, the IoU and the reset seed."""
+        extra: dict[str, Any] = {"seed": self.seed} if self.seed is not None else {}
+        return attempt.to_record(id, {**extra, **(meta or {})})
+
+    def _check_running(self, what: str) -> None:
+        if self._phase == "done":
+            raise CommandError(f"{what}: the trial is over; call reset()")
+
+    def _finish(self) -> None:
+        self._phase = "done"
+        self._end = self.time
+
+    # -- video --------------------------------------------------------------------------------------------
+    def render(self, width: int | None = None, height: int | None = None) -> NDArray[np.uint8]:
+        """The operator's video frame ``(height, width, 3)`` uint8 (default the workplace's size,
+        at most that)."""
+        if self._renderer is None:
+            self._renderer = FrameRenderer(self.rig.model)
+        w = self.width if width is None else int(width)
+        h = self.height if height is None else int(height)
+        return self._renderer.render(self.rig.data, self._mjv_camera, w, h)
