@@ -74,3 +74,17 @@ def test_candidate_sampling_is_unbiased() -> None:
 def test_sampling_takes_all_when_few_candidates() -> None:
     idx, prob = sample_candidates(torch.zeros(2, 4, dtype=torch.bool), 10, torch.Generator())
     assert idx.shape == (2, 4) and torch.all(prob == 1)
+
+
+def test_warm_start_begins_from_the_given_weights(make_sequence) -> None:
+    from telecam.model.config import ModelConfig
+    from telecam.training.config import TrainConfig
+    from telecam.training.dataset import TrainingSet
+    from telecam.training.loop import train_network
+
+    cfg = ModelConfig(hidden=(16, 16))
+    data = TrainingSet.build([make_sequence(id=f"s{i}") for i in range(4)], cfg)
+    first = train_network(data, cfg, TrainConfig(epochs=1, progress=False, seed=0))
+    again = train_network(data, cfg, TrainConfig(epochs=1, lr=1e-12, lr_final=1e-12, progress=False, seed=5), init=first)
+    for a, b in zip(first.parameters(), again.parameters(), strict=True):
+        assert torch.allclose(a, b, atol=1e-6)

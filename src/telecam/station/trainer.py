@@ -133,6 +133,7 @@ def train_forever(settings: TrainerSettings, stop: Event) -> None:
     out.mkdir(parents=True, exist_ok=True)
     version = settings.first_version
     trained_on = 0
+    network = None  # each round starts from the last round's weights
     parent = mp.parent_process()
     while not stop.is_set() and (parent is None or parent.is_alive()):
         try:
@@ -147,7 +148,7 @@ def train_forever(settings: TrainerSettings, stop: Event) -> None:
             stop.wait(settings.poll_s)
             continue
         start = time.perf_counter()
-        network = train_network(TrainingSet.build([*base, *records], mcfg), mcfg, tcfg)
+        network = train_network(TrainingSet.build([*base, *records], mcfg), mcfg, tcfg, init=network)
         seconds = time.perf_counter() - start
         name = f"v{version:04d}"
         tmp = out / f".{name}.tmp"

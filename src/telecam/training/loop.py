@@ -38,8 +38,13 @@ def _batches(n: int, batch: int, rng: np.random.Generator, rank: int, world: int
         yield torch.from_numpy(chunk[rank::world].copy())
 
 
-def train_network(data: TrainingSet, model_config: ModelConfig, config: TrainConfig) -> nn.Module:
-    """Train a fresh network of ``model_config.variant`` on ``data``; returns it in eval mode.
+def train_network(
+    data: TrainingSet, model_config: ModelConfig, config: TrainConfig, init: nn.Module | None = None
+) -> nn.Module:
+    """Train a network of ``model_config.variant`` on ``data``; returns it in eval mode.
+
+    ``init``: a network of the same config whose weights to start from (warm start, as the
+    station's online trainer does from one round to the next); else a fresh one.
 
     Under ``torch.distributed`` (e.g. ``torchrun``), each rank trains on its share of every
     batch and DDP averages the gradients; every rank returns the same weights.
@@ -47,6 +52,8 @@ def train_network(data: TrainingSet, model_config: ModelConfig, config: TrainCon
     torch.manual_seed(config.seed)
     rank, world = rank_and_world()
     network = build_network(model_config)
+    if init is not None:
+        network.load_state_dict(init.state_dict())
     model: nn.Module = network
     if world > 1:
         model = nn.parallel.DistributedDataParallel(network)
