@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import pytest
-from camera_helpers import FixedPredictor
 
 from telecam.geometry import Viewpoint
+from tests.camera.camera_helpers import FixedPredictor
 
 
 @pytest.fixture

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from camera_helpers import TARGET, FixedPredictor, drive
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -12,6 +11,7 @@ from telecam.camera import AutoCamera, distinct_views, make_controller, tangent_
 from telecam.errors import ConfigError
 from telecam.geometry import DEFAULT_REGION, Viewpoint, angle_between
 from telecam.model.api import ScoredView
+from tests.camera.camera_helpers import TARGET, FixedPredictor, drive
 
 scored_views = st.lists(
     st.tuples(st.floats(30, 80), st.floats(-50, 90), st.floats(0, 1)).map(

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from camera_helpers import GRIPPER, TARGET
 
 from telecam.camera import TRACKPAD_DIRECTIONS, CameraContext, CameraTick, trackpad_vector
 from telecam.errors import CommandError, UnknownChoiceError
 from telecam.geometry import Viewpoint
+from tests.camera.camera_helpers import GRIPPER, TARGET
 
 
 def test_eight_directions_are_unit_vectors_45_degrees_apart() -> None:

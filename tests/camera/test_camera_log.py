@@ -6,12 +6,12 @@ import json
 
 import numpy as np
 import pytest
-from camera_helpers import DT, GRIPPER, TARGET, FixedPredictor, drive, make_state
 
 from telecam.camera import CameraContext, CameraLog, CameraTick, Source, attempt_record, make_controller
 from telecam.data import ControlSequence, dumps
 from telecam.errors import DataError
 from telecam.geometry import Viewpoint
+from tests.camera.camera_helpers import DT, GRIPPER, TARGET, FixedPredictor, drive, make_state
 
 VIEW = Viewpoint.from_degrees(60.0, 0.0)
 

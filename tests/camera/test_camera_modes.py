@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from camera_helpers import DT, GRIPPER, TARGET, FixedPredictor, Inputs, drive, make_state
 from scipy import stats
 
 from telecam.camera import (
@@ -20,6 +19,7 @@ from telecam.data import ManipulationState
 from telecam.errors import CommandError, ConfigError, UnknownChoiceError
 from telecam.geometry import DEFAULT_REGION, Viewpoint, angle_between
 from telecam.model.api import ScoredView
+from tests.camera.camera_helpers import DT, GRIPPER, TARGET, FixedPredictor, Inputs, drive, make_state
 
 
 def request_at(*ticks: int, **extra: object) -> Inputs:

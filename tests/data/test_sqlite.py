@@ -107,7 +107,7 @@ WRITER = textwrap.dedent(
     """
     import sqlite3, sys, time
     sys.path.insert(0, {tests!r})
-    from conftest import sequence_dict
+    from tests.conftest import sequence_dict
     from telecam.data.jsonl import dumps
     from telecam.data.record import ControlSequence
     from telecam.data.sqlite import SequenceStore

@@ -11,7 +11,6 @@ from typing import Any
 import httpx
 import numpy as np
 import pytest
-from station_helpers import make_tiny_model, right_up
 
 from telecam.data.record import ControlSequence
 from telecam.data.sqlite import SequenceStore
@@ -21,6 +20,7 @@ from telecam.station.bench import CHROMIUM, launch_chromium
 from telecam.station.config import StationConfig
 from telecam.station.server import ThreadedServer
 from telecam.station.service import Station
+from tests.station.station_helpers import make_tiny_model, right_up
 
 pytestmark = [
     pytest.mark.browser,

@@ -8,7 +8,6 @@ import time
 from pathlib import Path
 
 import pytest
-from station_helpers import TINY_CONFIG
 
 from telecam.cli import main
 from telecam.data.jsonl import read_sequences
@@ -19,6 +18,7 @@ from telecam.operators import generate
 from telecam.station.default_model import RECIPE_FILE, ensure_default_model, recipe_commands, reproduce_command
 from telecam.station.service import load_predictor
 from telecam.station.trainer import OnlineTrainer, TrainerSettings, latest_checkpoint
+from tests.station.station_helpers import TINY_CONFIG
 
 
 def _wait_for(predicate, timeout: float, what: str):

@@ -8,13 +8,13 @@ import time
 from pathlib import Path
 
 import pytest
-from station_helpers import FixedPredictor
 
 from telecam.data.state import ManipulationState
 from telecam.errors import ConfigError
 from telecam.geometry import Viewpoint
 from telecam.station.serving import ServingModel, VersionedPredictor
 from telecam.station.streaming import FramePacer, LatestFrame, Outbox
+from tests.station.station_helpers import FixedPredictor
 
 
 def _predictor(theta: float) -> FixedPredictor:

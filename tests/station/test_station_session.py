@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from station_helpers import FakeClock, Harness, right_up
 
 from telecam.data.record import ControlSequence
 from telecam.geometry import Viewpoint, angle_between
 from telecam.station.protocol import CameraInput, Control, GripperInput, NextView, Request, Reset, Toggle
 from telecam.station.session import HOLD_TIMEOUT_S
+from tests.station.station_helpers import FakeClock, Harness, right_up
 
 
 def grip(seq: int, move=(0.0, 0.0, 0.0), yaw: float = 0.0, hold: bool = True) -> Control:

@@ -6,9 +6,9 @@ from types import SimpleNamespace
 from typing import Any
 
 import pytest
-from station_helpers import FakeClock
 
 from telecam.station.sessions import SessionHandle, SessionLimitError, SessionRegistry, valid_session_id
+from tests.station.station_helpers import FakeClock
 
 
 class FakeRunner:

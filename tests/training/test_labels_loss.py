@@ -85,6 +85,8 @@ def test_warm_start_begins_from_the_given_weights(make_sequence) -> None:
     cfg = ModelConfig(hidden=(16, 16))
     data = TrainingSet.build([make_sequence(id=f"s{i}") for i in range(4)], cfg)
     first = train_network(data, cfg, TrainConfig(epochs=1, progress=False, seed=0))
-    again = train_network(data, cfg, TrainConfig(epochs=1, lr=1e-12, lr_final=1e-12, progress=False, seed=5), init=first)
+    again = train_network(
+        data, cfg, TrainConfig(epochs=1, lr=1e-12, lr_final=1e-12, progress=False, seed=5), init=first
+    )
     for a, b in zip(first.parameters(), again.parameters(), strict=True):
         assert torch.allclose(a, b, atol=1e-6)
