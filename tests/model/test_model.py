@@ -38,7 +38,7 @@ def test_features_are_in_the_target_frame(make_sequence) -> None:
     enc = encode_state(state, 2.0, 20)
     # the view's local azimuth lies in the canonical sector
     assert abs(np.arctan2(enc.view[1], enc.view[0])) <= np.pi / 4 + 1e-9
-    c = encode_candidates(enc.frame, np.array([state.view_offset / np.linalg.norm(state.view_offset)]), enc.view)
+    c = encode_candidates(enc, np.array([state.view_offset / np.linalg.norm(state.view_offset)]))
     assert c[0, :3] == pytest.approx(enc.view, abs=1e-6) and c[0, 3] == pytest.approx(1.0, abs=1e-6)
     # motion: the history descended 5 cm in the last second -> positive z displacement in the past
     assert enc.motion.reshape(20, 4)[0, 2] > 0

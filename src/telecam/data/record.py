@@ -7,7 +7,6 @@ world frame, z up, metres, seconds, quaternions ``(w, x, y, z)``.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -39,13 +38,24 @@ def _vector(value: Any, n: int, name: str) -> FloatArray:
     return _floats(value, name)
 
 
+def _has_bool(value: Any) -> bool:
+    if isinstance(value, np.ndarray):
+        return value.dtype == np.bool_
+    if isinstance(value, list | tuple):
+        return any(_has_bool(v) for v in value)
+    return isinstance(value, bool | np.bool_)
+
+
 def _floats(value: Any, name: str) -> FloatArray:
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise DataError(f"expected numbers, got {_show(value)}", field=name) from None
-    if any(isinstance(x, bool) for x in np.asarray(value, dtype=object).ravel()):
-        raise DataError("expected numbers, got a boolean", field=name)
+    if isinstance(value, np.ndarray) and value.dtype == np.float64:
+        arr = value
+    else:
+        if _has_bool(value):
+            raise DataError("expected numbers, got a boolean", field=name)
+        try:
+            arr = np.asarray(value, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise DataError(f"expected numbers, got {_show(value)}", field=name) from None
     if not np.all(np.isfinite(arr)):
         raise DataError("values must be finite (no NaN or infinity)", field=name)
     return arr
@@ -148,8 +158,11 @@ class ControlSequence:
         if history.size and history[-1, 0] > TIME_TOLERANCE_S:
             raise DataError(f"times must be <= 0 (before the request), last is {history[-1, 0]:g}", field="history")
         _check_times(history[:, 0], "history")
-        for i, q in enumerate(history[:, 4:]):
-            _check_quaternion(q, f"history[{i}]")
+        if history.size:
+            norms = np.linalg.norm(history[:, 4:], axis=1)
+            off = np.flatnonzero(np.abs(norms - 1.0) > QUAT_TOLERANCE)
+            if off.size:
+                _check_quaternion(history[off[0], 4:], f"history[{off[0]}]")
         trajectory = _rows(self.trajectory, 4, "trajectory", allow_empty=False)
         if abs(trajectory[0, 0]) > TIME_TOLERANCE_S:
             raise DataError(f"row 0 is the request and must have t=0, got t={trajectory[0, 0]:g}", field="trajectory")
@@ -206,8 +219,8 @@ class ControlSequence:
                 "quaternion": _round(self.gripper.quaternion),
                 "opening": round(self.gripper.opening, 6),
             },
-            "history": [_round(r) for r in self.history],
-            "trajectory": [_round(r) for r in self.trajectory],
+            "history": _round(self.history),
+            "trajectory": _round(self.trajectory),
         }
         if self.sources is not None:
             out["sources"] = list(self.sources)
@@ -260,5 +273,7 @@ def _object(obj: Mapping[str, Any], name: str, keys: Sequence[str]) -> Mapping[s
     return value
 
 
-def _round(values: FloatArray) -> list[float]:
-    return [float(round(float(v), 6)) if math.isfinite(v) else float(v) for v in values]
+def _round(values: FloatArray) -> list[Any]:
+    """Values (any shape) rounded to 6 decimals (micrometres, microseconds) as nested lists."""
+    out: list[Any] = np.round(values, 6).tolist()
+    return out

@@ -5,17 +5,27 @@ All inputs are expressed in the target frame chosen by
 current view's azimuth lies in ``[-pi/n, pi/n)``), so symmetric states share inputs and
 a prediction needs one pass. Scales make every feature O(1).
 
-State features (``STATE_DIM``): current view direction (3), radius offset (1), gripper
-position (3), gripper yaw as ``sin 2psi, cos 2psi`` (the parallel gripper is symmetric
-under a half turn) (2), opening (1), task one-hot (2).
-Motion features (``history_steps x 4``): the gripper's displacement from its current
-pose at ``history_steps`` times evenly spread over the last ``history_s`` seconds, in
-the frame (3, in units of ``MOTION_SCALE_M``), and its yaw change (1, radians).
-Candidate features (``CANDIDATE_DIM``): direction (3) and cosine to the current view (1).
+State features (``STATE_DIM``): current view direction (3), radius offset (1); gripper
+position relative to the target (3, per ``POSITION_SCALE_M``); the horizontal offset from
+gripper to target as a unit direction (2) and a distance (1, per ``OFFSET_SCALE_M``) — the
+error the operator is correcting, given the scale it has near the target; gripper yaw
+relative to the frame as ``sin 2psi, cos 2psi`` (the parallel gripper is the same after a
+half turn) and ``sin m psi, cos m psi`` with ``m = lcm(2, n)`` (the yaw error to a target of
+symmetry ``n``: zero when the fingers are square to a face) (4); opening (1); task one-hot (2).
+Motion features (``history_steps x 4``): the gripper's displacement from its current pose at
+``history_steps`` times evenly spread over the last ``history_s`` seconds, in the frame (3,
+per ``MOTION_SCALE_M``), and its yaw change (1, radians).
+Candidate features (``CANDIDATE_DIM``): direction (3), its cosine to the current view (1), the
+cosine of its horizontal direction to the horizontal offset (1), and — the last
+``MOTION_CANDIDATE_DIM``, derived from the history, so the networks without motion drop them —
+the cosine of its horizontal direction to the horizontal heading of the last motion (1). A view
+square to the axis of an error or a motion shows it best: these pairs say so directly, whatever
+the frame.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,11 +36,21 @@ from telecam.geometry.rotations import quat_to_yaw
 from telecam.geometry.spherical import DEFAULT_RADIUS_M, unit
 from telecam.geometry.symmetry import canonical_frame
 
-__all__ = ["CANDIDATE_DIM", "STATE_DIM", "EncodedState", "encode_candidates", "encode_state", "motion_dim"]
+__all__ = [
+    "CANDIDATE_DIM",
+    "MOTION_CANDIDATE_DIM",
+    "STATE_DIM",
+    "EncodedState",
+    "encode_candidates",
+    "encode_state",
+    "motion_dim",
+]
 
-STATE_DIM = 12
-CANDIDATE_DIM = 4
-POSITION_SCALE_M = 0.1
+STATE_DIM = 17
+CANDIDATE_DIM = 6
+MOTION_CANDIDATE_DIM = 1
+POSITION_SCALE_M = 0.05
+OFFSET_SCALE_M = 0.02
 MOTION_SCALE_M = 0.05
 RADIUS_SCALE_M = 0.1
 OPENING_SCALE_M = 0.085
@@ -47,12 +67,16 @@ def motion_dim(history_steps: int) -> int:
 @dataclass(frozen=True, eq=False)
 class EncodedState:
     """One state's inputs. ``frame``: local-to-world rotation ``(3, 3)``; ``state`` ``(STATE_DIM,)``;
-    ``motion`` ``(4 * history_steps,)``; ``view`` the current view's local unit direction ``(3,)``."""
+    ``motion`` ``(4 * history_steps,)``; ``view`` the current view's local unit direction ``(3,)``;
+    ``offset`` the horizontal unit direction ``(2,)`` from the gripper to the target, local;
+    ``heading`` the horizontal unit direction ``(2,)`` of the gripper's motion over the history (zero if none)."""
 
     frame: NDArray[np.float64]
     state: F32
     motion: F32
     view: NDArray[np.float64]
+    offset: NDArray[np.float64]
+    heading: NDArray[np.float64]
 
 
 def encode_state(s: ManipulationState, history_s: float, history_steps: int) -> EncodedState:
@@ -63,7 +87,10 @@ def encode_state(s: ManipulationState, history_s: float, history_steps: int) -> 
     view = frame.T @ unit(offset)
     radius = float(np.linalg.norm(offset))
     g_local = frame.T @ (s.gripper.position - s.target.position)
+    horizontal = float(np.hypot(g_local[0], g_local[1]))
+    towards = -g_local[:2] / horizontal if horizontal > 1e-9 else np.zeros(2)
     psi = float(quat_to_yaw(s.gripper.quaternion)) - frame_yaw
+    m = math.lcm(2, int(s.target.symmetry))
     task = np.zeros(2)
     task[TASK_INDEX[s.task]] = 1.0
     state = np.concatenate(
@@ -71,12 +98,18 @@ def encode_state(s: ManipulationState, history_s: float, history_steps: int) -> 
             view,
             [(radius - DEFAULT_RADIUS_M) / RADIUS_SCALE_M],
             g_local / POSITION_SCALE_M,
-            [np.sin(2 * psi), np.cos(2 * psi)],
+            towards,
+            [horizontal / OFFSET_SCALE_M],
+            [np.sin(2 * psi), np.cos(2 * psi), np.sin(m * psi), np.cos(m * psi)],
             [s.gripper.opening / OPENING_SCALE_M],
             task,
         ]
     )
-    return EncodedState(frame, state.astype(np.float32), _motion(s, frame, history_s, history_steps), view)
+    motion = _motion(s, frame, history_s, history_steps)
+    moved = -motion[:2].astype(np.float64)  # minus the oldest displacement: where the gripper went
+    norm = float(np.hypot(moved[0], moved[1]))
+    heading = moved / norm if norm > 1e-6 else np.zeros(2)
+    return EncodedState(frame, state.astype(np.float32), motion, view, towards, heading)
 
 
 def _motion(s: ManipulationState, frame: NDArray[np.float64], history_s: float, steps: int) -> F32:
@@ -108,7 +141,14 @@ def _motion(s: ManipulationState, frame: NDArray[np.float64], history_s: float, 
     return out.ravel().astype(np.float32)
 
 
-def encode_candidates(frame: NDArray[np.float64], directions: NDArray[np.float64], view: NDArray[np.float64]) -> F32:
-    """Candidate features ``(N, CANDIDATE_DIM)`` for world directions ``(N, 3)`` in ``frame``."""
-    local = directions @ frame  # rows: frame.T @ d
-    return np.concatenate([local, (local @ view)[:, None]], axis=1).astype(np.float32)
+def encode_candidates(enc: EncodedState, directions: NDArray[np.float64]) -> F32:
+    """Candidate features ``(N, CANDIDATE_DIM)`` for world directions ``(N, 3)`` given a state's encoding."""
+    out = np.empty((len(directions), CANDIDATE_DIM), dtype=np.float32)
+    local = directions @ enc.frame  # rows: frame.T @ d
+    out[:, :3] = local
+    out[:, 3] = local @ enc.view
+    flat = np.hypot(local[:, 0], local[:, 1])
+    flat = np.maximum(flat, 1e-9)
+    out[:, 4] = (local[:, :2] @ enc.offset) / flat
+    out[:, 5] = (local[:, :2] @ enc.heading) / flat
+    return out

@@ -12,7 +12,7 @@ import torch
 from torch import nn
 
 from telecam.model.config import ModelConfig
-from telecam.model.features import CANDIDATE_DIM, STATE_DIM, motion_dim
+from telecam.model.features import CANDIDATE_DIM, MOTION_CANDIDATE_DIM, STATE_DIM, motion_dim
 
 __all__ = ["MotionEncoder", "RegressionNet", "ViewpointScorer", "build_network"]
 
@@ -38,7 +38,7 @@ def _state_width(config: ModelConfig) -> int:
 
 class ViewpointScorer(nn.Module):
     """F (+ E): logits ``(B, N)`` for candidates ``(B, N, CANDIDATE_DIM)`` given states ``(B, STATE_DIM)``
-    and motions ``(B, 4T)`` (ignored by ``contrastive-0s``)."""
+    and motions ``(B, 4T)`` (``contrastive-0s`` ignores the motion and the candidates' motion features)."""
 
     def __init__(self, config: ModelConfig) -> None:
         super().__init__()
@@ -46,7 +46,8 @@ class ViewpointScorer(nn.Module):
         width = config.hidden[0]
         self.encoder = MotionEncoder(config) if config.uses_motion else None
         self.state_in = nn.Linear(_state_width(config), width)
-        self.candidate_in = nn.Linear(CANDIDATE_DIM, width, bias=False)
+        self.candidate_dim = CANDIDATE_DIM - (0 if config.uses_motion else MOTION_CANDIDATE_DIM)
+        self.candidate_in = nn.Linear(self.candidate_dim, width, bias=False)
         layers: list[nn.Module] = []
         for a, b in zip(config.hidden[:-1], config.hidden[1:], strict=True):
             layers += [nn.Linear(a, b), nn.ReLU()]
@@ -61,7 +62,7 @@ class ViewpointScorer(nn.Module):
 
     def score_candidates(self, shared: torch.Tensor, candidates: torch.Tensor) -> torch.Tensor:
         """Logits ``(B, N)`` from the shared state part ``(B, width)`` and candidates ``(B, N, C)``."""
-        h = torch.relu(self.candidate_in(candidates) + shared[:, None, :])
+        h = torch.relu(self.candidate_in(candidates[..., : self.candidate_dim]) + shared[:, None, :])
         return self.trunk(h).squeeze(-1)
 
     def forward(self, state: torch.Tensor, motion: torch.Tensor, candidates: torch.Tensor) -> torch.Tensor:

@@ -56,8 +56,8 @@ class ViewpointPredictor:
         m = torch.from_numpy(enc.motion)[None]
         net = self.network
         if isinstance(net, ViewpointScorer) and self._trunk is not None:
-            c = torch.from_numpy(encode_candidates(enc.frame, self._dirs, enc.view))
-            h = torch.relu(net.candidate_in(c) + net.state_features(s, m))
+            c = torch.from_numpy(encode_candidates(enc, self._dirs))
+            h = torch.relu(net.candidate_in(c[:, : net.candidate_dim]) + net.state_features(s, m))
             return self._trunk(h.to(self._dtype)).float().squeeze(-1).numpy()
         local = net(s, m)[0].double().numpy()
         return self._dirs @ self.config.region.project(enc.frame @ local)

@@ -58,7 +58,7 @@ class TrainingSet:
                 (
                     enc.state,
                     enc.motion,
-                    encode_candidates(enc.frame, dirs, enc.view),
+                    encode_candidates(enc, dirs),
                     lab.target,
                     lab.weight,
                     lab.seen,
