@@ -26,7 +26,7 @@ FINE = 16
 def _steps(a: NDArray[np.float64], b: NDArray[np.float64], step: float) -> NDArray[np.float64]:
     """Points from ``a`` (excluded) to ``b`` (included) along the straight (theta, phi) path,
     equally spaced in angle on the sphere (arc element ``sqrt(dtheta^2 + sin^2 theta dphi^2)``,
-    integrated over :data:`FINE` pieces), at most ``step`` radians apart."""
+    integrated over :data:`FINE` pieces), at most ``step`` radians apart (to within 0.2 %)."""
     delta = np.array([b[0] - a[0], wrap_angle(b[1] - a[1])])
     s = np.linspace(0.0, 1.0, FINE + 1)
     rate = np.hypot(delta[0], np.sin(a[0] + s * delta[0]) * delta[1])  # d(arc)/ds
