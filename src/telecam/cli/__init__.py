@@ -21,6 +21,9 @@ COMMAND_MODULES = (
     "telecam.cli.model",
     "telecam.cli.bench",
     "telecam.cli.generate",
+    "telecam.cli.sim",
+    "telecam.cli.camera",
+    "telecam.cli.station",
 )
 """Modules (imported lazily, in this order) that add subcommands."""
 
