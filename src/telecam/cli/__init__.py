@@ -24,6 +24,7 @@ COMMAND_MODULES = (
     "telecam.cli.sim",
     "telecam.cli.camera",
     "telecam.cli.station",
+    "telecam.cli.study",
 )
 """Modules (imported lazily, in this order) that add subcommands."""
 

@@ -1,0 +1,178 @@
+"""Sessions: all of one participant's trials, in its counterbalanced order, run in worker processes.
+
+A *study session* is a participant's conditions in its Latin-square order, every condition
+the design's trials (:meth:`StudyDesign.trial_specs`). A *demonstration session* is
+``n`` manual trials on random cube layouts from random initial views, whose manual camera
+flights are kept as telecam-sequence v1 records (the data the model is then trained on).
+
+Every trial draws from ``np.random.default_rng([seed, participant, ...])``, so the results do
+not depend on the number of workers or on the order in which sessions finish. Sessions run in
+``workers`` spawned processes (one torch thread each); the model reaches them as a checkpoint
+folder (loaded once per worker) or as a picklable :class:`~telecam.model.api.Predictor`.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from telecam.data.record import ControlSequence
+from telecam.geometry.spherical import Viewpoint
+from telecam.model.api import Predictor
+from telecam.sim.workplace import Workplace
+from telecam.study.design import StudyDesign, TrialSpec
+from telecam.study.participant import SimulatedParticipant
+from telecam.study.runner import MAX_TRIAL_S, make_camera, run_trial
+from telecam.study.scene import STUDY_MODES
+from telecam.study.styles import Participant
+
+__all__ = ["DEMO_KEY", "Job", "PredictorSource", "run_jobs"]
+
+DEMO_KEY = 99
+"""Seed key of the demonstration sessions (apart from the study's trials)."""
+SIM_SIZE = 64
+"""Offscreen buffer of the workplaces (pixels): nothing is rendered, so it is kept tiny."""
+
+PredictorSource = str | Path | Predictor | None
+"""A checkpoint folder, a picklable predictor, or no model."""
+
+
+@dataclass(frozen=True)
+class Job:
+    """One session: ``kind`` ``"study"`` or ``"demo"``, the participant and its 0-based ``index``."""
+
+    kind: str
+    participant: Participant
+    index: int
+    design: StudyDesign
+    demo_trials: int = 0
+    max_trial_s: float = MAX_TRIAL_S
+
+
+@dataclass(frozen=True, eq=False)
+class SessionResult:
+    """A session's trial rows and (demonstrations) records."""
+
+    rows: tuple[dict[str, Any], ...]
+    records: tuple[ControlSequence, ...] = ()
+
+
+class _Worker:
+    """A process's workplaces (one per task, reused) and model."""
+
+    def __init__(self, source: PredictorSource) -> None:
+        self.workplaces: dict[str, Workplace] = {}
+        self.predictor: Predictor | None
+        if isinstance(source, str | Path):
+            from telecam.model.predictor import ViewpointPredictor
+
+            self.predictor = ViewpointPredictor.load(source)
+        else:
+            self.predictor = source
+
+    def workplace(self, task: str) -> Workplace:
+        if task not in self.workplaces:
+            self.workplaces[task] = Workplace(task, width=SIM_SIZE, height=SIM_SIZE)
+        return self.workplaces[task]
+
+    def run(self, job: Job) -> SessionResult:
+        return self.demo(job) if job.kind == "demo" else self.study(job)
+
+    def study(self, job: Job) -> SessionResult:
+        d, p = job.design, job.participant
+        sim = SimulatedParticipant(p, region=d.region)
+        rows = []
+        for position, mode in enumerate(d.order(job.index), 1):
+            for spec in d.trial_specs(job.index):
+                key = [d.seed, job.index, STUDY_MODES.index(mode), d.tasks.index(spec.task), spec.repeat]
+                camera = make_camera(mode, self.predictor, np.random.default_rng([*key, 1]), mask=d.mask)
+                meta = {"participant": p.id, "style": p.style.name, "session": "study", "order": position}
+                run = run_trial(
+                    self.workplace(spec.task), sim, mode, camera, spec, np.random.default_rng(key),
+                    max_trial_s=job.max_trial_s, meta=meta,
+                )  # fmt: skip
+                rows.append(run.row)
+        return SessionResult(tuple(rows))
+
+    def demo(self, job: Job) -> SessionResult:
+        d, p = job.design, job.participant
+        sim = SimulatedParticipant(p, region=d.region)
+        draw = np.random.default_rng([d.seed, job.index, DEMO_KEY])
+        rows: list[dict[str, Any]] = []
+        records: list[ControlSequence] = []
+        for k in range(job.demo_trials):
+            theta, phi = d.region.sample(draw)
+            spec = TrialSpec(
+                d.tasks[k % len(d.tasks)], k + 1, Viewpoint(float(theta), float(phi)), int(draw.integers(2**31))
+            )
+            camera = make_camera("manual", None, np.random.default_rng(0), mask=False)
+            meta = {"participant": p.id, "style": p.style.name, "session": "demo", "order": 0}
+            run = run_trial(
+                self.workplace(spec.task), sim, "manual", camera, spec,
+                np.random.default_rng([d.seed, job.index, DEMO_KEY, k]),
+                max_trial_s=job.max_trial_s, collect=True, meta=meta,
+            )  # fmt: skip
+            rows.append(run.row)
+            records.extend(run.records)
+        return SessionResult(tuple(rows), tuple(records))
+
+
+_worker: _Worker | None = None
+
+
+def _init(source: PredictorSource) -> None:
+    import torch
+
+    global _worker
+    torch.set_num_threads(1)
+    _worker = _Worker(source)
+
+
+def _run(job: Job) -> SessionResult:
+    if _worker is None:  # pragma: no cover - the pool's initializer sets it
+        raise RuntimeError("study worker was not initialised")
+    return _worker.run(job)
+
+
+def run_jobs(
+    jobs: Sequence[Job],
+    *,
+    workers: int = 1,
+    predictor: PredictorSource = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> list[SessionResult]:
+    """Run ``jobs`` (in ``workers`` processes; 1: in this process) and return their results in
+    the order of ``jobs``; ``progress(done, total)`` is called as sessions finish."""
+    total = len(jobs)
+    if workers <= 1 or total <= 1:
+        import torch
+
+        threads = torch.get_num_threads()
+        torch.set_num_threads(1)  # as in the workers: identical results for any worker count
+        try:
+            worker = _Worker(predictor)
+            out = []
+            for i, job in enumerate(jobs):
+                out.append(worker.run(job))
+                if progress is not None:
+                    progress(i + 1, total)
+            return out
+        finally:
+            torch.set_num_threads(threads)
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(
+        max_workers=min(workers, total), mp_context=ctx, initializer=_init, initargs=(predictor,)
+    ) as pool:
+        futures = [pool.submit(_run, job) for job in jobs]
+        results = []
+        for i, f in enumerate(futures):
+            results.append(f.result())
+            if progress is not None:
+                progress(i + 1, total)
+        return results

@@ -1,0 +1,43 @@
+"""Sessions: counterbalanced orders, demonstrations as records, reproducible for a seed."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from telecam.study.design import make_design
+from telecam.study.sessions import Job, run_jobs
+from telecam.study.styles import draw_participants
+
+DESIGN = make_design("study1", participants=2, trials=1, modes=("manual", "random"), tasks=("top-place",), seed=3)
+PEOPLE = draw_participants(2, np.random.default_rng(1))
+
+
+def study_jobs() -> list[Job]:
+    return [Job("study", p, i, DESIGN) for i, p in enumerate(PEOPLE)]
+
+
+def test_study_sessions_follow_the_latin_square_and_repeat_exactly() -> None:
+    a = run_jobs(study_jobs())
+    b = run_jobs(study_jobs())
+    rows = [r for s in a for r in s.rows]
+    assert rows == [r for s in b for r in s.rows]
+    assert [r["condition"] for r in rows] == ["manual", "random", "random", "manual"]
+    assert [r["order"] for r in rows] == [1, 2, 1, 2]
+    assert {r["participant"] for r in rows} == {"P01", "P02"} and all(r["session"] == "study" for r in rows)
+
+
+def test_demonstrations_become_records_of_their_participant() -> None:
+    (result,) = run_jobs([Job("demo", PEOPLE[0], 0, DESIGN, demo_trials=2)])
+    assert len(result.rows) == 2 and all(r["condition"] == "manual" and r["session"] == "demo" for r in result.rows)
+    assert result.records and all(r.meta["participant"] == "P01" for r in result.records)
+    assert all(r.meta["sim_task"] == "top-place" and r.meta["seed"] is not None for r in result.records)
+    # random layouts: each demonstration trial has its own
+    assert len({r["layout_seed"] for r in result.rows}) == 2
+
+
+@pytest.mark.slow
+def test_the_worker_count_does_not_change_the_results() -> None:
+    one = run_jobs(study_jobs(), workers=1)
+    two = run_jobs(study_jobs(), workers=2)
+    assert [s.rows for s in one] == [s.rows for s in two]
