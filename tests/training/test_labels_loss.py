@@ -90,3 +90,16 @@ def test_warm_start_begins_from_the_given_weights(make_sequence) -> None:
     )
     for a, b in zip(first.parameters(), again.parameters(), strict=True):
         assert torch.allclose(a, b, atol=1e-6)
+
+
+def test_training_is_deterministic_given_a_seed(make_sequence) -> None:
+    from telecam.model.config import ModelConfig
+    from telecam.training.config import TrainConfig
+    from telecam.training.dataset import TrainingSet
+    from telecam.training.loop import train_network
+
+    cfg = ModelConfig(hidden=(32, 32))
+    data = TrainingSet.build([make_sequence(id=f"s{i}", success=i % 3 > 0) for i in range(6)], cfg)
+    runs = [train_network(data, cfg, TrainConfig(epochs=2, batch_size=4, progress=False, seed=s)) for s in (7, 7, 8)]
+    same = [all(torch.equal(a, b) for a, b in zip(runs[0].parameters(), r.parameters(), strict=True)) for r in runs]
+    assert same == [True, True, False]
