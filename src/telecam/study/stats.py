@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from numpy.typing import ArrayLike
 from scipy import stats
 from statsmodels.stats.anova import AnovaRM
 from statsmodels.stats.multitest import multipletests
@@ -136,7 +137,7 @@ def paired_tests(
     return results
 
 
-def group_test(a: Sequence[float], b: Sequence[float]) -> dict[str, Any]:
+def group_test(a: ArrayLike, b: ArrayLike) -> dict[str, Any]:
     """Welch's t-test of two independent groups (e.g. the r_Auto of G_A against G_M).
 
     >>> r = group_test([0.9, 0.8, 0.85], [0.2, 0.3, 0.4])
