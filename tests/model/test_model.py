@@ -121,3 +121,13 @@ def test_motion_resampling_matches_linear_interpolation(make_sequence) -> None:
     # an empty history gives no motion
     st = ManipulationState(base.task, base.target, g, np.zeros((0, 8)), base.camera)
     assert not encode_state(st, 2.0, 20).motion.any()
+
+
+def test_checkpoint_of_another_feature_layout_is_refused(tmp_path: Path) -> None:
+    cfg = ModelConfig(hidden=(16, 16))
+    save_checkpoint(tmp_path, build_network(cfg), cfg)
+    doc = json.loads((tmp_path / "config.json").read_text())
+    doc["features"] = 1
+    (tmp_path / "config.json").write_text(json.dumps(doc))
+    with pytest.raises(ConfigError, match="input features v1"):
+        load_checkpoint(tmp_path)

@@ -13,6 +13,7 @@ from torch import nn
 
 from telecam.errors import ConfigError
 from telecam.model.config import ModelConfig
+from telecam.model.features import FEATURES_VERSION
 from telecam.model.network import build_network
 
 __all__ = ["CONFIG_FILE", "WEIGHTS_FILE", "load_checkpoint", "save_checkpoint"]
@@ -30,7 +31,13 @@ def save_checkpoint(
     out.mkdir(parents=True, exist_ok=True)
     state = {k: v.detach().to(torch.float32).contiguous().clone() for k, v in network.state_dict().items()}
     save_file(state, str(out / WEIGHTS_FILE))
-    doc = {"format": CHECKPOINT_FORMAT, "version": 1, "model": config.to_json(), "info": info or {}}
+    doc = {
+        "format": CHECKPOINT_FORMAT,
+        "version": 1,
+        "features": FEATURES_VERSION,
+        "model": config.to_json(),
+        "info": info or {},
+    }
     (out / CONFIG_FILE).write_text(json.dumps(doc, indent=2) + "\n")
     return out
 
@@ -47,6 +54,12 @@ def load_checkpoint(path: str | Path) -> tuple[nn.Module, ModelConfig, dict[str,
         raise ConfigError(f"{cfg_file}: not valid JSON ({e.msg})") from None
     if not isinstance(doc, dict) or doc.get("format") != CHECKPOINT_FORMAT:
         raise ConfigError(f"{cfg_file}: not a {CHECKPOINT_FORMAT} config")
+    features = doc.get("features", 1)
+    if features != FEATURES_VERSION:
+        raise ConfigError(
+            f"{cfg_file}: trained on input features v{features}, this telecam computes v{FEATURES_VERSION}; "
+            "train the model again"
+        )
     config = ModelConfig.from_json(doc["model"])
     network = build_network(config)
     try:

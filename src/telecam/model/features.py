@@ -38,6 +38,7 @@ from telecam.geometry.symmetry import canonical_frame
 
 __all__ = [
     "CANDIDATE_DIM",
+    "FEATURES_VERSION",
     "MOTION_CANDIDATE_DIM",
     "STATE_DIM",
     "EncodedState",
@@ -46,6 +47,8 @@ __all__ = [
     "motion_dim",
 ]
 
+FEATURES_VERSION = 2
+"""The layout of the inputs below; bump it whenever they change (checkpoints record it)."""
 STATE_DIM = 17
 CANDIDATE_DIM = 6
 MOTION_CANDIDATE_DIM = 1

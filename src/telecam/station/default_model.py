@@ -85,9 +85,11 @@ def ensure_default_model(
     ``extra_train_args`` go to ``telecam train`` (e.g. ``("--epochs", "1")``).
     """
     from telecam.cli import main
+    from telecam.model.features import FEATURES_VERSION
 
     target = Path(folder) if folder is not None else default_model_dir()
-    full = {**DEFAULT_RECIPE, **(recipe or {}), "train_args": list(extra_train_args)}
+    # the feature layout is part of the recipe: a cache made by an older telecam is remade
+    full = {**DEFAULT_RECIPE, **(recipe or {}), "train_args": list(extra_train_args), "features": FEATURES_VERSION}
     if _ready(target, full):
         return target
     say(f"making the default model in {target} (once; a few minutes):")
