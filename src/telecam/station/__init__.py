@@ -7,8 +7,9 @@ The names below are imported on first use (the server stack, MuJoCo and torch ar
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from telecam._lazy import lazy_exports
 
 if TYPE_CHECKING:
     from telecam.station.app import create_app
@@ -75,13 +76,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    if name not in _WHERE:
-        raise AttributeError(f"module 'telecam.station' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"telecam.station.{_WHERE[name]}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return __all__
+__getattr__, __dir__ = lazy_exports(__name__, _WHERE)

@@ -8,8 +8,7 @@ needs neither the simulator nor torch, so the names below are imported on first 
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from telecam._lazy import lazy_exports
 
 _EXPORTS = {
     "analysis": ("analyze", "reference_condition", "visit_map"),
@@ -28,13 +27,4 @@ _WHERE = {name: module for module, names in _EXPORTS.items() for name in names}
 __all__ = sorted(_WHERE)
 
 
-def __getattr__(name: str) -> Any:
-    if name not in _WHERE:
-        raise AttributeError(f"module 'telecam.study' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"telecam.study.{_WHERE[name]}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *__all__])
+__getattr__, __dir__ = lazy_exports(__name__, _WHERE)
