@@ -43,6 +43,26 @@ def test_features_are_in_the_target_frame(make_sequence) -> None:
     assert enc.motion.reshape(20, 4)[0, 2] > 0
 
 
+@pytest.mark.parametrize(("dx_m", "weight"), [(0.0, 0.0), (0.001, 0.05), (0.01, 0.5), (0.02, 1.0), (0.05, 1.0)])
+def test_offset_and_heading_directions_are_weighed_by_their_size(make_sequence, dx_m: float, weight: float) -> None:
+    """A millimetre of offset or of tremor has a random direction: its features fade with its size
+    (a fixed share of ``OFFSET_SCALE_M`` / ``HEADING_SCALE_M``, 2 cm) instead of jumping to a unit vector."""
+    target = [0.1, -0.05, 0.025]
+    at = [target[0] - dx_m, target[1], 0.1]  # dx_m short of the target along x
+    came_from = [at[0] - dx_m, at[1], 0.1]  # and moved dx_m along x in the last second
+    seq = make_sequence(
+        gripper={"position": at, "quaternion": [1.0, 0, 0, 0], "opening": 0.085},
+        history=[[-1.0, *came_from, 1.0, 0, 0, 0], [-0.5, *came_from, 1.0, 0, 0, 0]],
+    )
+    enc = encode_state(ManipulationState.of(seq), 2.0, 20)
+    assert np.linalg.norm(enc.offset) == pytest.approx(weight, abs=1e-6)
+    assert np.linalg.norm(enc.heading) == pytest.approx(weight, abs=1e-6)
+    if weight:  # both point along world +x, towards the target
+        world = enc.frame[:2, :2] @ enc.offset / weight
+        assert world == pytest.approx([1.0, 0.0], abs=1e-6)
+        assert enc.frame[:2, :2] @ enc.heading / weight == pytest.approx([1.0, 0.0], abs=1e-6)
+
+
 def test_config_validates_and_round_trips() -> None:
     with pytest.raises(UnknownChoiceError, match="contrastive-2s"):
         ModelConfig(variant="big")

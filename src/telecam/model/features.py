@@ -7,7 +7,7 @@ a prediction needs one pass. Scales make every feature O(1).
 
 State features (``STATE_DIM``): current view direction (3), radius offset (1); gripper
 position relative to the target (3, per ``POSITION_SCALE_M``); the horizontal offset from
-gripper to target as a unit direction (2) and a distance (1, per ``OFFSET_SCALE_M``) — the
+gripper to target as a direction (2, see below) and a distance (1, per ``OFFSET_SCALE_M``) — the
 error the operator is correcting, given the scale it has near the target; gripper yaw
 relative to the frame as ``sin 2psi, cos 2psi`` (the parallel gripper is the same after a
 half turn) and ``sin m psi, cos m psi`` with ``m = lcm(2, n)`` (the yaw error to a target of
@@ -21,6 +21,12 @@ cosine of its horizontal direction to the horizontal offset (1), and — the las
 the cosine of its horizontal direction to the horizontal heading of the last motion (1). A view
 square to the axis of an error or a motion shows it best: these pairs say so directly, whatever
 the frame.
+
+The two directions (offset and heading) are unit vectors times how plain they are,
+``min(1, size / scale)`` with ``OFFSET_SCALE_M`` and ``HEADING_SCALE_M``: the direction of a
+millimetre of offset or of hand tremor is noise, and a unit vector would present it as sure
+(and jump as the size crosses zero); both are zero for no offset or no motion, and so are the
+cosines computed from them.
 """
 
 from __future__ import annotations
@@ -47,7 +53,7 @@ __all__ = [
     "motion_dim",
 ]
 
-FEATURES_VERSION = 2
+FEATURES_VERSION = 3
 """The layout of the inputs below; bump it whenever they change (checkpoints record it)."""
 STATE_DIM = 17
 CANDIDATE_DIM = 6
@@ -55,6 +61,7 @@ MOTION_CANDIDATE_DIM = 1
 POSITION_SCALE_M = 0.05
 OFFSET_SCALE_M = 0.02
 MOTION_SCALE_M = 0.05
+HEADING_SCALE_M = 0.02
 RADIUS_SCALE_M = 0.1
 OPENING_SCALE_M = 0.085
 TASK_INDEX = {"pick": 0, "place": 1}
@@ -71,8 +78,9 @@ def motion_dim(history_steps: int) -> int:
 class EncodedState:
     """One state's inputs. ``frame``: local-to-world rotation ``(3, 3)``; ``state`` ``(STATE_DIM,)``;
     ``motion`` ``(4 * history_steps,)``; ``view`` the current view's local unit direction ``(3,)``;
-    ``offset`` the horizontal unit direction ``(2,)`` from the gripper to the target, local;
-    ``heading`` the horizontal unit direction ``(2,)`` of the gripper's motion over the history (zero if none)."""
+    ``offset`` the horizontal direction ``(2,)`` from the gripper to the target, local; ``heading`` the
+    horizontal direction ``(2,)`` of the gripper's motion over the history; both of length
+    ``min(1, size / scale)`` (see the module docstring)."""
 
     frame: NDArray[np.float64]
     state: F32
@@ -94,7 +102,9 @@ def encode_state(s: ManipulationState, history_s: float, history_steps: int) -> 
     radius = math.sqrt(vx * vx + vy * vy + vz * vz)
     view = [vx / radius, vy / radius, vz / radius] if radius > 0 else [0.0, 0.0, 0.0]
     horizontal = math.hypot(gx, gy)
-    towards = [-gx / horizontal, -gy / horizontal] if horizontal > 1e-9 else [0.0, 0.0]
+    # the direction of a vanishing offset is noise: weigh it by how plain the offset is
+    sure = min(1.0, horizontal / OFFSET_SCALE_M) / horizontal if horizontal > 1e-9 else 0.0
+    towards = [-gx * sure, -gy * sure]
     psi = float(quat_to_yaw(s.gripper.quaternion)) - math.atan2(frame[1, 0], frame[0, 0])
     m = math.lcm(2, int(s.target.symmetry))
     task = [0.0, 0.0]
@@ -112,7 +122,8 @@ def encode_state(s: ManipulationState, history_s: float, history_steps: int) -> 
     motion = _motion(s, frame, history_s, history_steps)
     mx, my = -float(motion[0]), -float(motion[1])  # minus the oldest displacement: where the gripper went
     norm = math.hypot(mx, my)
-    heading = [mx / norm, my / norm] if norm > 1e-6 else [0.0, 0.0]
+    sure = min(1.0, norm * MOTION_SCALE_M / HEADING_SCALE_M) / norm if norm > 1e-9 else 0.0
+    heading = [mx * sure, my * sure]
     return EncodedState(
         frame, np.array(state, dtype=np.float32), motion, np.array(view), np.array(towards), np.array(heading)
     )
