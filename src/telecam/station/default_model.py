@@ -87,12 +87,14 @@ def ensure_default_model(
     from telecam.cli import main
     from telecam.model.features import FEATURES_VERSION
     from telecam.operators import OPERATORS_VERSION
+    from telecam.training.config import TrainConfig
 
     target = Path(folder) if folder is not None else default_model_dir()
-    # the feature layout and the operators' model are part of the recipe: a cache made by an older telecam is remade
+    # the feature layout, the operators' model and the training defaults are part of the recipe:
+    # a cache made by an older telecam is remade
     full = {
         **DEFAULT_RECIPE, **(recipe or {}), "train_args": list(extra_train_args),
-        "features": FEATURES_VERSION, "operators": OPERATORS_VERSION,
+        "features": FEATURES_VERSION, "operators": OPERATORS_VERSION, "train_defaults": TrainConfig().to_json(),
     }  # fmt: skip
     if _ready(target, full):
         return target

@@ -19,7 +19,7 @@ class TrainConfig:
     """
 
     epochs: int = 40
-    batch_size: int = 32
+    batch_size: int = 16
     candidates: int = 64
     lr: float = 1e-3
     lr_final: float = 1e-4

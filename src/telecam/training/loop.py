@@ -60,7 +60,7 @@ def train_network(
     if not model_config.contrastive:
         keep = torch.nonzero(data.success).squeeze(1)
         data = data.subset(keep)
-    opt = torch.optim.Adam(model.parameters(), lr=config.lr, weight_decay=config.weight_decay)
+    opt = torch.optim.Adam(model.parameters(), lr=config.lr, weight_decay=config.weight_decay, fused=True)
     steps_per_epoch = max(1, math.ceil(len(data) / config.batch_size))
     total = config.epochs * steps_per_epoch
     decay = (config.lr_final / config.lr) ** (1.0 / max(1, total))
