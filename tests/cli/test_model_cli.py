@@ -59,6 +59,30 @@ def test_cv_reports_all_three_variants(data: Path, capsys: pytest.CaptureFixture
     assert all(r["n"] > 0 for r in result.values())
 
 
+def test_cv_table_shows_the_operators_ceiling(data: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Simulated operators store their rule: the table ends with the oracle over the same sequences."""
+    from telecam.data.jsonl import read_sequences
+    from telecam.operators import ceiling
+
+    assert main(["cv", "--data", str(data), "--folds", "2", *FAST, "--variants", "regression"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[1].startswith("Regression") and lines[2].startswith("Oracle (ceiling)")
+    oracle = ceiling(read_sequences(data).sequences)
+    assert f"{oracle['mean_deg']:.1f} ({oracle['sd_deg']:.1f})" in lines[2]
+    assert lines[1].split()[-1] == lines[2].split()[-1] == str(oracle["n"])  # the same sequences
+
+
+def test_evaluate_on_records_of_people_has_no_ceiling(
+    model: Path, data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    people = tmp_path / "people.jsonl"
+    rows = [json.loads(line) for line in data.read_text().splitlines()]
+    people.write_text("".join(json.dumps({**r, "meta": {"operator": "P01"}}) + "\n" for r in rows))
+    assert main(["evaluate", "--model", str(model), "--data", str(people)]) == 0
+    out = capsys.readouterr().out
+    assert "Contrastive-2s" in out and "Oracle" not in out
+
+
 @pytest.mark.parametrize("variant", ["regression", "contrastive-0s"])
 def test_train_other_variants(data: Path, tmp_path: Path, variant: str) -> None:
     assert main(["train", "--data", str(data), "--variant", variant, "--out", str(tmp_path), *FAST]) == 0

@@ -6,7 +6,10 @@ from collections.abc import Mapping
 
 __all__ = ["LABELS", "format_table"]
 
-LABELS = {"regression": "Regression", "contrastive-0s": "Contrastive-0s", "contrastive-2s": "Contrastive-2s"}
+LABELS = {
+    "regression": "Regression", "contrastive-0s": "Contrastive-0s", "contrastive-2s": "Contrastive-2s",
+    "oracle": "Oracle (ceiling)",
+}  # fmt: skip
 
 
 def format_table(rows: Mapping[str, Mapping[str, float | int]]) -> str:
