@@ -72,13 +72,25 @@ def test_cv_table_shows_the_operators_ceiling(data: Path, capsys: pytest.Capture
     assert lines[1].split()[-1] == lines[2].split()[-1] == str(oracle["n"])  # the same sequences
 
 
-def test_evaluate_on_records_of_people_has_no_ceiling(
-    model: Path, data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+def test_evaluate_shows_the_ceiling_for_simulated_records(
+    model: Path, data: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    people = tmp_path / "people.jsonl"
+    assert main(["evaluate", "--model", str(model), "--data", str(data)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[1].startswith("Contrastive-2s") and lines[2].startswith("Oracle (ceiling)")
+    assert "ceiling in practice" in lines[3]
+
+
+@pytest.mark.parametrize("people", [60, 1])
+def test_records_of_people_have_no_ceiling(
+    model: Path, data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], people: int
+) -> None:
+    """All records of people, or one among simulated ones: the rule is not known for all, no oracle row."""
+    mixed = tmp_path / "people.jsonl"
     rows = [json.loads(line) for line in data.read_text().splitlines()]
-    people.write_text("".join(json.dumps({**r, "meta": {"operator": "P01"}}) + "\n" for r in rows))
-    assert main(["evaluate", "--model", str(model), "--data", str(people)]) == 0
+    rows[:people] = [{**r, "meta": {"operator": "P01"}} for r in rows[:people]]
+    mixed.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    assert main(["evaluate", "--model", str(model), "--data", str(mixed)]) == 0
     out = capsys.readouterr().out
     assert "Contrastive-2s" in out and "Oracle" not in out
 

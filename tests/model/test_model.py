@@ -43,24 +43,51 @@ def test_features_are_in_the_target_frame(make_sequence) -> None:
     assert enc.motion.reshape(20, 4)[0, 2] > 0
 
 
-@pytest.mark.parametrize(("dx_m", "weight"), [(0.0, 0.0), (0.001, 0.05), (0.01, 0.5), (0.02, 1.0), (0.05, 1.0)])
-def test_offset_and_heading_directions_are_weighed_by_their_size(make_sequence, dx_m: float, weight: float) -> None:
-    """A millimetre of offset or of tremor has a random direction: its features fade with its size
-    (a fixed share of ``OFFSET_SCALE_M`` / ``HEADING_SCALE_M``, 2 cm) instead of jumping to a unit vector."""
+def _shifted(make_sequence, offset_m: float, moved_m: float, target_yaw: float = 0.0):
+    """A state ``offset_m`` short of the target along world x, having moved ``moved_m`` along +y in the last second."""
     target = [0.1, -0.05, 0.025]
-    at = [target[0] - dx_m, target[1], 0.1]  # dx_m short of the target along x
-    came_from = [at[0] - dx_m, at[1], 0.1]  # and moved dx_m along x in the last second
+    at = [target[0] - offset_m, target[1], 0.1]
+    came_from = [at[0], at[1] - moved_m, 0.1]
     seq = make_sequence(
+        target={"position": target, "quaternion": quat_from_yaw(target_yaw).tolist(), "symmetry": 4},
         gripper={"position": at, "quaternion": [1.0, 0, 0, 0], "opening": 0.085},
         history=[[-1.0, *came_from, 1.0, 0, 0, 0], [-0.5, *came_from, 1.0, 0, 0, 0]],
     )
-    enc = encode_state(ManipulationState.of(seq), 2.0, 20)
+    return ManipulationState.of(seq)
+
+
+@pytest.mark.parametrize(("size_m", "weight"), [(0.0, 0.0), (0.001, 0.05), (0.01, 0.5), (0.02, 1.0), (0.05, 1.0)])
+def test_offset_and_heading_directions_are_weighed_by_their_size(make_sequence, size_m: float, weight: float) -> None:
+    """A millimetre of offset or of tremor has a random direction: its features fade with its size
+    (``OFFSET_SCALE_M`` for the offset, ``HEADING_SCALE_M`` for the motion, both 2 cm) instead of
+    jumping to a unit vector. The offset is ``size_m``, the motion half of it (so the two scales
+    cannot be swapped unnoticed)."""
+    enc = encode_state(_shifted(make_sequence, size_m, size_m / 2), 2.0, 20)
+    heading_weight = min(1.0, size_m / 2 / 0.02)
     assert np.linalg.norm(enc.offset) == pytest.approx(weight, abs=1e-6)
-    assert np.linalg.norm(enc.heading) == pytest.approx(weight, abs=1e-6)
-    if weight:  # both point along world +x, towards the target
-        world = enc.frame[:2, :2] @ enc.offset / weight
-        assert world == pytest.approx([1.0, 0.0], abs=1e-6)
-        assert enc.frame[:2, :2] @ enc.heading / weight == pytest.approx([1.0, 0.0], abs=1e-6)
+    assert np.linalg.norm(enc.heading) == pytest.approx(heading_weight, abs=1e-6)
+    assert enc.state[7:9] == pytest.approx(enc.offset, abs=1e-6)  # the state carries the weighed offset
+    rot = enc.frame[:2, :2]  # local -> world about z
+    if weight:  # towards the target: world +x; the motion: world +y
+        assert rot @ enc.offset / weight == pytest.approx([1.0, 0.0], abs=1e-6)
+        assert rot @ enc.heading / heading_weight == pytest.approx([0.0, 1.0], abs=1e-6)
+    # the candidate cosines are weighed alike: a view along +x (the offset) and one along +y (the motion)
+    views = np.array([[np.sin(1.0), 0.0, np.cos(1.0)], [0.0, np.sin(1.0), np.cos(1.0)]])
+    c = encode_candidates(enc, views)
+    assert c[0, 4] == pytest.approx(weight, abs=1e-5) and c[1, 5] == pytest.approx(heading_weight, abs=1e-5)
+
+
+@pytest.mark.parametrize("size_m", [0.003, 0.012, 0.05])
+def test_weighed_directions_respect_the_targets_symmetry(make_sequence, size_m: float) -> None:
+    """Turning a 4-fold target by quarter turns changes none of the inputs, the weighed offset and
+    heading and the candidate features included."""
+    views = np.array([[np.sin(0.9) * np.cos(a), np.sin(0.9) * np.sin(a), np.cos(0.9)] for a in (-0.5, 0.2, 1.1)])
+    a = encode_state(_shifted(make_sequence, size_m, size_m / 3), 2.0, 20)
+    for k in (1, 2, 3):
+        b = encode_state(_shifted(make_sequence, size_m, size_m / 3, k * np.pi / 2), 2.0, 20)
+        assert np.allclose(a.state, b.state, atol=1e-6) and np.allclose(a.offset, b.offset, atol=1e-9)
+        assert np.allclose(a.heading, b.heading, atol=1e-9)
+        assert np.allclose(encode_candidates(a, views), encode_candidates(b, views), atol=1e-6)
 
 
 def test_config_validates_and_round_trips() -> None:

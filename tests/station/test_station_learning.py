@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import socket
 import time
@@ -73,6 +74,14 @@ def test_default_model_is_made_by_the_printed_commands_once(tmp_path) -> None:
     said.clear()
     assert ensure_default_model(folder, recipe={"n": 8}, say=said.append, extra_train_args=("--epochs", "1")) == folder
     assert said == [] and (folder / "model.safetensors").stat().st_mtime_ns == stamp  # reused, not retrained
+    # a cache made by a telecam with other training defaults (or features, or operators) is remade
+    recipe = json.loads((folder / RECIPE_FILE).read_text())
+    assert {"features", "operators", "model_defaults", "train_defaults"} <= set(recipe)
+    batch = recipe["train_defaults"]["batch_size"]
+    recipe["train_defaults"]["batch_size"] = batch + 1
+    (folder / RECIPE_FILE).write_text(json.dumps(recipe))
+    assert ensure_default_model(folder, recipe={"n": 8}, say=said.append, extra_train_args=("--epochs", "1")) == folder
+    assert said and json.loads((folder / RECIPE_FILE).read_text())["train_defaults"]["batch_size"] == batch
     assert recipe_commands("m")[1][:2] == ["train", "--data"]
 
 

@@ -126,39 +126,36 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     from telecam.model.checkpoint import load_checkpoint
     from telecam.training.dataset import TrainingSet
     from telecam.training.evaluate import evaluate_network, summarize
-    from telecam.training.report import format_table
 
     net, cfg, _ = load_checkpoint(args.model)
     seqs = load_sequences(args.data, args.skip_invalid)
     result = summarize(evaluate_network(net, cfg, TrainingSet.build(seqs, cfg)))
-    print(json.dumps(result) if args.json else _with_ceiling(format_table({cfg.variant: result}), seqs))
+    print(json.dumps(result) if args.json else _table_with_ceiling({cfg.variant: result}, seqs))
     return 0
 
 
-def _with_ceiling(table: str, seqs: list[ControlSequence]) -> str:
-    """``table`` and, for records of simulated operators (whose rule is in ``meta``), the
-    oracle's row beneath it: the best any model can do on these sequences."""
+def _table_with_ceiling(rows: dict[str, Any], seqs: list[ControlSequence]) -> str:
+    """The table of ``rows`` and, for records of simulated operators (whose rule is in ``meta``),
+    the oracle's row beneath them: the most likely view of the operator's rule."""
     from telecam.operators import ceiling
     from telecam.training.report import format_table
 
     try:
         oracle = ceiling(seqs)
     except DataError:  # records of people, or of operators that do not store their rule
-        return table
-    row = format_table({"oracle": oracle}).splitlines()[1]
-    note = "(oracle: the simulated operators' own rule, from the records' meta; what no model can beat)"
-    return f"{table}\n{row}\n{note}"
+        return format_table(rows)
+    note = "(oracle: the operators' most likely view, from their rule in the records' meta: a ceiling in practice)"
+    return f"{format_table({**rows, 'oracle': oracle})}\n{note}"
 
 
 def cmd_cv(args: argparse.Namespace) -> int:
     from telecam.training.cv import cross_validate
-    from telecam.training.report import format_table
 
     seqs = load_sequences(args.data, args.skip_invalid)
     tcfg = replace(_train_config(args), progress=False)
     result: dict[str, Any] = cross_validate(seqs, folds=args.folds, seed=args.seed, variants=args.variants,
                                             train_config=tcfg, progress=not args.quiet)  # fmt: skip
-    print(json.dumps(result) if args.json else _with_ceiling(format_table(result), seqs))
+    print(json.dumps(result) if args.json else _table_with_ceiling(result, seqs))
     return 0
 
 

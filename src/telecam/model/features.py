@@ -102,9 +102,8 @@ def encode_state(s: ManipulationState, history_s: float, history_steps: int) -> 
     radius = math.sqrt(vx * vx + vy * vy + vz * vz)
     view = [vx / radius, vy / radius, vz / radius] if radius > 0 else [0.0, 0.0, 0.0]
     horizontal = math.hypot(gx, gy)
-    # the direction of a vanishing offset is noise: weigh it by how plain the offset is
-    sure = min(1.0, horizontal / OFFSET_SCALE_M) / horizontal if horizontal > 1e-9 else 0.0
-    towards = [-gx * sure, -gy * sure]
+    # the direction of a vanishing offset is noise: its length is min(1, horizontal / OFFSET_SCALE_M)
+    towards = [-gx / max(horizontal, OFFSET_SCALE_M), -gy / max(horizontal, OFFSET_SCALE_M)]
     psi = float(quat_to_yaw(s.gripper.quaternion)) - math.atan2(frame[1, 0], frame[0, 0])
     m = math.lcm(2, int(s.target.symmetry))
     task = [0.0, 0.0]
@@ -122,8 +121,8 @@ def encode_state(s: ManipulationState, history_s: float, history_steps: int) -> 
     motion = _motion(s, frame, history_s, history_steps)
     mx, my = -float(motion[0]), -float(motion[1])  # minus the oldest displacement: where the gripper went
     norm = math.hypot(mx, my)
-    sure = min(1.0, norm * MOTION_SCALE_M / HEADING_SCALE_M) / norm if norm > 1e-9 else 0.0
-    heading = [mx * sure, my * sure]
+    scale = max(norm, HEADING_SCALE_M / MOTION_SCALE_M)  # length min(1, distance / HEADING_SCALE_M)
+    heading = [mx / scale, my / scale]
     return EncodedState(
         frame, np.array(state, dtype=np.float32), motion, np.array(view), np.array(towards), np.array(heading)
     )

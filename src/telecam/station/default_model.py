@@ -79,26 +79,29 @@ def ensure_default_model(
     say: Callable[[str], None] = print,
     extra_train_args: tuple[str, ...] = (),
 ) -> Path:
-    """The default model's folder, made first if it is missing (minutes, once).
+    """The default model's folder, made first if it is missing (once; about 15 s on a 2-core CPU).
 
     ``recipe`` overrides fields of :data:`DEFAULT_RECIPE` (tests use a tiny one);
     ``extra_train_args`` go to ``telecam train`` (e.g. ``("--epochs", "1")``).
     """
     from telecam.cli import main
+    from telecam.model.config import ModelConfig
     from telecam.model.features import FEATURES_VERSION
     from telecam.operators import OPERATORS_VERSION
     from telecam.training.config import TrainConfig
 
     target = Path(folder) if folder is not None else default_model_dir()
-    # the feature layout, the operators' model and the training defaults are part of the recipe:
-    # a cache made by an older telecam is remade
+    # the feature layout, the operators' model and the model's and training's defaults are part of
+    # the recipe: a cache made by an older telecam is remade
+    train_defaults = {k: v for k, v in TrainConfig().to_json().items() if k != "progress"}
     full = {
         **DEFAULT_RECIPE, **(recipe or {}), "train_args": list(extra_train_args),
-        "features": FEATURES_VERSION, "operators": OPERATORS_VERSION, "train_defaults": TrainConfig().to_json(),
+        "features": FEATURES_VERSION, "operators": OPERATORS_VERSION,
+        "model_defaults": ModelConfig().to_json(), "train_defaults": train_defaults,
     }  # fmt: skip
     if _ready(target, full):
         return target
-    say(f"making the default model in {target} (once; a few minutes):")
+    say(f"making the default model in {target} (once; under a minute):")
     say(f"  {reproduce_command(target, recipe)}{' ' + shlex.join(extra_train_args) if extra_train_args else ''}")
     # made in place; recipe.json, written last, marks the folder complete (an interrupted run is redone)
     target.mkdir(parents=True, exist_ok=True)
