@@ -322,8 +322,9 @@ class Session:
                 wp.move_gripper(GripperCommand(velocity, g.yaw * self.config.yaw_rate, dt))
             else:
                 wp.wait(dt)
-            if self.mode == "dynamic":  # Dyna-Cam follows the gripper
-                self._camera_tick(t0, dt, follow=True)
+            # Dyna-Cam follows the gripper; the other modes' camera stays, but the controller's log sees
+            # the gripper move, which separates one camera movement from the next (MPaI)
+            self._camera_tick(t0, dt, follow=True)
             return
         busy = self._owner == "camera" or self._request or self._next or self.flying or self.mode == "dynamic"
         if busy:

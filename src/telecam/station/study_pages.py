@@ -14,7 +14,7 @@ from typing import Any
 from telecam.camera.settings import MODE_NAMES as NAMES
 from telecam.lab.plan import Step, StudyPlan
 from telecam.lab.questionnaires import DEMOGRAPHICS, LIKERT_MAX, LIKERT_MIN, condition_questionnaires
-from telecam.study.design import MASKED_MODES
+from telecam.study.design import masks_flights
 
 __all__ = ["GRIPPER_KEYS", "MODE_KEYS", "TASK_TEXT", "state_message"]
 
@@ -73,7 +73,7 @@ def _page(plan: StudyPlan, step: Step, mask: bool) -> dict[str, Any]:
     if step.kind == "ranking":
         return {"choices": [{"key": c, "name": _name(c)} for c in plan.order]}
     if step.kind in ("tutorial", "trial") and step.condition is not None:
-        masked = mask and step.condition in MASKED_MODES
+        masked = masks_flights(step.condition, mask)
         keys = [*GRIPPER_KEYS, *MODE_KEYS.get(step.condition, ())]
         if step.kind == "tutorial":
             keys.append(("start the practice again", "Enter"))

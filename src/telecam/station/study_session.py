@@ -9,7 +9,7 @@ setup (an interrupted trial restarts). In a study
 - the camera mode and the task cannot be switched from the page, and a trial cannot be
   restarted (a tutorial's practice trial can: ``Enter``);
 - the camera is the study's: Study 1's black screen while ``auto`` and ``random`` fly
-  (:data:`telecam.study.design.MASKED_MODES`, as the simulated study), no alternative views;
+  (:func:`telecam.study.design.masks_flights`, as the simulated study), no alternative views;
 - the final action that ends a trial (a failed pick, or the placement) hands the trial's row of
   measures (:func:`telecam.study.measures.trial_row`: success, IoU, task / camera /
   manipulation / pick / place time, ``t_auto``, ``t_manual``, ``r_auto``, MPaI from the camera
@@ -36,7 +36,7 @@ from telecam.station.config import StationConfig
 from telecam.station.protocol import Message, Reset
 from telecam.station.serving import ServingModel
 from telecam.station.session import Post, Session
-from telecam.study.design import MASKED_MODES, TrialSpec
+from telecam.study.design import TrialSpec, masks_flights
 from telecam.study.measures import trial_row
 
 __all__ = ["SETUP_KINDS", "StudySession", "TrialSetup"]
@@ -114,7 +114,6 @@ class StudySession(Session):
         self._setup_lock = threading.Lock()
         self._pending: TrialSetup | None = None
         self._finals: dict[str, tuple[float, tuple[float, float]]] = {}
-        self._reported = False
 
     # -- any thread ---------------------------------------------------------------------------------
     def assign(self, setup: TrialSetup) -> None:
@@ -162,7 +161,7 @@ class StudySession(Session):
         super()._handle(message)
 
     def _camera_settings(self) -> ModeConfig:
-        return ModeConfig(mask_during_move=self.setup.mask and self.mode in MASKED_MODES)
+        return ModeConfig(mask_during_move=masks_flights(self.mode, self.setup.mask))
 
     def _record_meta(self) -> dict[str, Any]:
         s = self.setup
@@ -174,24 +173,15 @@ class StudySession(Session):
         wp.reset(s.layout_seed, randomize=s.layout_seed is not None, view=s.view)
 
     def _start_trial(self) -> None:
-        self._finals, self._reported = {}, False
+        self._finals = {}
         super()._start_trial()
-
-    def _advance(self, dt: float) -> None:
-        t0 = self.workplace.time
-        super()._advance(dt)
-        if self.owner == "gripper" and self.mode != "dynamic":
-            # a tick of the camera mode while the gripper moves: nothing moves the camera, but its log
-            # sees the gripper's motion, which separates one camera movement from the next (MPaI)
-            self._camera_tick(t0, dt, follow=True)
 
     def _final_action(self) -> None:
         wp = self.workplace
-        view = None if wp.done else Viewpoint.from_offset(wp.camera_position - wp.target().position).degrees
+        view = Viewpoint.from_offset(wp.camera_position - wp.target().position).degrees
         attempts = len(wp.attempts)
-        super()._final_action()
-        if view is not None and len(wp.attempts) > attempts:
+        super()._final_action()  # refuses once the trial is done, so it ends (and is reported) once
+        if len(wp.attempts) > attempts:
             self._finals[wp.attempts[-1].action] = (wp.time, view)
-        if wp.done and self.setup.kind == "trial" and not self._reported:
-            self._reported = True
+        if wp.done and self.setup.kind == "trial":
             self._on_trial(self.setup, self.measures())

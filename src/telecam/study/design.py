@@ -26,12 +26,23 @@ from telecam.geometry.spherical import Viewpoint
 from telecam.sim.tasks import TASKS
 from telecam.study.scene import STUDY_MODES
 
-__all__ = ["DESIGNS", "MASKED_MODES", "StudyDesign", "TrialSpec", "latin_square", "make_design"]
+__all__ = ["DESIGNS", "MASKED_MODES", "StudyDesign", "TrialSpec", "latin_square", "make_design", "masks_flights"]
 
 DesignName = Literal["study1", "study2"]
 DESIGNS = ("study1", "study2")
 MASKED_MODES = ("random", "auto")
 """The modes whose camera flights a masking design (Study 1) blacks out (the paper's black screen)."""
+
+
+def masks_flights(mode: str, mask: bool) -> bool:
+    """Whether ``mode``'s camera flights are blacked out in a design that masks (``mask``: Study 1).
+
+    >>> masks_flights("auto", True), masks_flights("manual", True), masks_flights("auto", False)
+    (True, False, False)
+    """
+    return mask and mode in MASKED_MODES
+
+
 _VIEW_KEY = 1
 _LAYOUT_KEY = 2
 

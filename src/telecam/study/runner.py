@@ -26,7 +26,7 @@ from telecam.geometry.spherical import Viewpoint
 from telecam.model.api import Predictor
 from telecam.sim.scripted import RELEASE_GAP
 from telecam.sim.workplace import Workplace
-from telecam.study.design import MASKED_MODES, TrialSpec
+from telecam.study.design import TrialSpec, masks_flights
 from telecam.study.measures import trial_row
 from telecam.study.participant import SimulatedParticipant
 from telecam.study.scene import DECISION_DT, Action, Scene
@@ -51,7 +51,7 @@ def make_camera(mode: str, predictor: Predictor | None, rng: np.random.Generator
     """The camera controller of ``mode``; ``mask`` blacks out automatic moves (Study 1's
     ``auto`` and ``random``)."""
     settings: dict[str, Any] = {}
-    if mode in MASKED_MODES and mask:
+    if masks_flights(mode, mask):
         settings["mask_during_move"] = True
     if mode in ("auto", "assist") and predictor is None:
         raise ConfigError(f"study: camera mode {mode!r} needs a viewpoint model (train one or pass --model)")
