@@ -145,6 +145,21 @@ def test_predictor_ranks_feasible_views(make_sequence, variant: str) -> None:
     assert p16.predict(state, 1)[0].view in [v.view for v in views]
 
 
+@pytest.mark.parametrize("variant", ["contrastive-2s", "contrastive-0s"])
+def test_the_predictors_fast_path_equals_the_network(make_sequence, variant: str) -> None:
+    """The folded state share, the packed layers and the state-as-bias give the network's own logits."""
+    cfg = ModelConfig(variant=variant, hidden=(32, 32, 32))
+    torch.manual_seed(2)
+    net = build_network(cfg).eval()
+    pred = ViewpointPredictor(net, cfg, bf16=False)
+    state = ManipulationState.of(make_sequence())
+    enc = encode_state(state, cfg.history_s, cfg.history_steps)
+    cand = torch.from_numpy(encode_candidates(enc, pred.candidates.directions))[None]
+    with torch.no_grad():
+        want = net(torch.from_numpy(enc.state)[None], torch.from_numpy(enc.motion)[None], cand)[0].numpy()
+    assert pred.logits(state) == pytest.approx(want, abs=1e-5)
+
+
 def test_motion_resampling_matches_linear_interpolation(make_sequence) -> None:
     from telecam.data import Gripper
     from telecam.geometry import quat_to_yaw

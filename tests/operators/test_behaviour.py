@@ -97,7 +97,7 @@ def test_current_pose_hints_at_the_motion_but_does_not_tell_it(all_sequences: li
             off_course.append((diff + 180.0) % 360.0 - 180.0)
     assert ambiguous > 0.03 * len(all_sequences)
     spread = float(np.std(off_course))
-    assert 0.5 * HEADING_SPREAD_DEG < spread < 2.0 * HEADING_SPREAD_DEG and spread > 2.0, spread
+    assert 0.5 * HEADING_SPREAD_DEG < spread < 2.0 * HEADING_SPREAD_DEG, spread
 
 
 def test_ceiling_is_well_below_the_naive_baseline(sequences: dict[str, list[ControlSequence]]):

@@ -39,7 +39,7 @@ from numpy.typing import NDArray
 
 from telecam.data.state import ManipulationState
 from telecam.geometry.rotations import quat_to_yaw
-from telecam.geometry.spherical import DEFAULT_RADIUS_M
+from telecam.geometry.spherical import DEFAULT_RADIUS_M, wrap_angle
 from telecam.geometry.symmetry import canonical_frame
 
 __all__ = [
@@ -142,8 +142,7 @@ def _motion(s: ManipulationState, frame: NDArray[np.float64], history_s: float, 
     if len(rows) < 2:
         return np.zeros(4 * steps, dtype=np.float32)
     # unwrap the yaw (steps of more than pi are taken the short way round) and make it relative
-    turn = np.diff(rows[:, 4])
-    rows[1:, 4] = rows[0, 4] + np.cumsum((turn + np.pi) % (2 * np.pi) - np.pi)
+    rows[1:, 4] = rows[0, 4] + np.cumsum(wrap_angle(np.diff(rows[:, 4])))
     rows[:, 1:] -= rows[-1, 1:]
     # piecewise-linear resampling of all four channels at once, at times oldest first, excluding t = 0
     times = -history_s + history_s * np.arange(steps) / steps

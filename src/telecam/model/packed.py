@@ -72,7 +72,6 @@ class PackedMLP:
     :class:`PackedLinear` layers in ``dtype``, for inputs ``(batch, in_features)``."""
 
     def __init__(self, net: nn.Sequential, batch: int, dtype: torch.dtype = torch.bfloat16) -> None:
-        self.dtype = dtype
         self.layers = [PackedLinear(m, batch, dtype, act) for m, act in _linear_layers(net)]
 
     @property

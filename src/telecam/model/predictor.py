@@ -44,6 +44,7 @@ class ViewpointPredictor:
         if isinstance(network, ViewpointScorer):
             dtype, n = (torch.bfloat16 if bf16 else torch.float32), len(self.candidates)
             # the candidates' share of the first layer; the state's share joins it as the bias
+            self._candidate_dim = network.candidate_dim
             self._state_share = StateShare(network)
             self._first = PackedLinear(network.candidate_in, n, dtype, activation="relu")
             self._trunk = PackedMLP(network.trunk, n, dtype)
@@ -62,18 +63,20 @@ class ViewpointPredictor:
         enc = encode_state(state, self.config.history_s, self.config.history_steps)
         s = torch.from_numpy(enc.state)[None]
         m = torch.from_numpy(enc.motion)[None]
-        net = self.network
-        if isinstance(net, ViewpointScorer) and self._trunk is not None:
-            c = torch.from_numpy(encode_candidates(enc, self._dirs)[:, : net.candidate_dim])
+        if self._trunk is not None:
+            c = torch.from_numpy(encode_candidates(enc, self._dirs)[:, : self._candidate_dim])
             h = self._first(c, bias=self._state_share(s, m)[0])  # the first layer, (N, width)
             return self._trunk(h).float().squeeze(-1).numpy()
-        local = net(s, m)[0].double().numpy()
+        local = self.network(s, m)[0].double().numpy()
         return self._dirs @ self.config.region.project(enc.frame @ local)
+
+    def _probability(self, z: np.ndarray) -> np.ndarray:
+        """Scores in ``[0, 1]`` from :meth:`logits`: the sigmoid, or for regression ``(1 + cos) / 2``."""
+        return 0.5 * (1.0 + z) if self._trunk is None else 1.0 / (1.0 + np.exp(-z))
 
     def scores(self, state: ManipulationState) -> np.ndarray:
         """Scores in ``[0, 1]`` of every feasible candidate ``(N,)`` (see :meth:`logits`)."""
-        z = self.logits(state)
-        return 0.5 * (1.0 + z) if self._trunk is None else 1.0 / (1.0 + np.exp(-z))
+        return self._probability(self.logits(state))
 
     def predict(self, state: ManipulationState, top_k: int = 1) -> list[ScoredView]:
         """The ``top_k`` best feasible views, best first."""
@@ -81,7 +84,7 @@ class ViewpointPredictor:
         k = max(1, min(int(top_k), len(z)))
         best = np.argpartition(-z, k - 1)[:k] if k < len(z) else np.arange(len(z))
         best = best[np.argsort(-z[best], kind="stable")]
-        p = 0.5 * (1.0 + z[best]) if self._trunk is None else 1.0 / (1.0 + np.exp(-z[best]))
+        p = self._probability(z[best])
         r = self.config.region.radius
         positions = state.target.position + r * self._dirs[best]  # (k, 3), one pass for all k
         theta, phi = self.candidates.theta[best].tolist(), self.candidates.phi[best].tolist()

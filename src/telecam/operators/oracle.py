@@ -26,6 +26,7 @@ __all__ = [
     "current_view_errors",
     "error_summary",
     "mean_view",
+    "mode_directions",
     "operator_modes",
     "oracle_view",
     "view_errors",
@@ -49,6 +50,17 @@ def operator_modes(seq: ControlSequence) -> NDArray[np.float64]:
     return arr
 
 
+def mode_directions(modes: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Modes ``(M, 3)`` rows ``[theta_deg, phi_deg, probability]`` as unit directions ``(M, 3)`` and
+    choice probabilities ``(M,)`` that sum to 1.
+
+    >>> d, p = mode_directions(np.array([[90.0, 0.0, 3.0], [0.0, 0.0, 1.0]]))
+    >>> d.round(6).tolist(), p.tolist()
+    ([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]], [0.75, 0.25])
+    """
+    return spherical_to_directions(rad(modes[:, 0]), rad(modes[:, 1])), modes[:, 2] / modes[:, 2].sum()
+
+
 def oracle_view(seq: ControlSequence) -> NDArray[np.float64]:
     """Unit direction ``(3,)`` (world-aligned, from the target) of the most likely mode's centre.
 
@@ -57,9 +69,8 @@ def oracle_view(seq: ControlSequence) -> NDArray[np.float64]:
     >>> bool(np.isclose(np.linalg.norm(oracle_view(seq)), 1.0))
     True
     """
-    modes = operator_modes(seq)
-    best = modes[int(np.argmax(modes[:, 2]))]
-    return spherical_to_directions(rad(best[0]), rad(best[1]))
+    dirs, p = mode_directions(operator_modes(seq))
+    return dirs[int(np.argmax(p))]
 
 
 def mean_view(seq: ControlSequence) -> NDArray[np.float64]:
@@ -72,9 +83,8 @@ def mean_view(seq: ControlSequence) -> NDArray[np.float64]:
     >>> bool(np.isclose(np.linalg.norm(mean_view(seq)), 1.0))
     True
     """
-    modes = operator_modes(seq)
-    dirs = spherical_to_directions(rad(modes[:, 0]), rad(modes[:, 1]))
-    return unit(modes[:, 2] @ dirs)
+    dirs, p = mode_directions(operator_modes(seq))
+    return unit(p @ dirs)
 
 
 def view_errors(

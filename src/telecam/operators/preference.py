@@ -24,7 +24,7 @@ not look like one. The phases of :mod:`telecam.operators.scenario` give families
 - ``descend``: ``u = z``; the perpendicular circle is the horizon, on which the views square
   to a face of the cube show the gap with no corner in the way: azimuth ``yaw + k * 90 deg``
   (4 modes, the cube's symmetry), as low as the region allows.
-- ``rotate``: from above, as high as the region allows (30 deg off the vertical, so the
+- ``rotate``: from above, as high as the region allows (theta 32 deg, 32 deg off the vertical, so the
   azimuth still matters), square to a face, where a turn of the fingers against the face's
   edges shows as a true angle: azimuth ``yaw + k * 90 deg`` again (4 modes).
 

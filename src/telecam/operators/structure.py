@@ -23,8 +23,8 @@ import numpy as np
 
 from telecam.data.record import ControlSequence
 from telecam.geometry.distance import angle_between
-from telecam.geometry.spherical import deg, rad, spherical_to_directions, unit
-from telecam.operators.oracle import operator_modes
+from telecam.geometry.spherical import deg, unit
+from telecam.operators.oracle import mode_directions, operator_modes
 from telecam.operators.scenario import PHASES
 
 __all__ = ["expected_errors", "format_structure", "main", "mode_structure"]
@@ -42,13 +42,11 @@ def expected_errors(modes: np.ndarray) -> tuple[float, float, float]:
     >>> round(s, 1), round(a, 1), round(m, 1), m > a
     (67.7, 16.9, 24.6, True)
     """
-    dirs = spherical_to_directions(rad(modes[:, 0]), rad(modes[:, 1]))
-    p = modes[:, 2] / modes[:, 2].sum()
-    lead = dirs[int(np.argmax(p))]
-    mean = unit(p @ dirs)
+    dirs, p = mode_directions(modes)
+    lead, mean = dirs[int(np.argmax(p))], unit(p @ dirs)  # what oracle_view and mean_view predict
     argmax_err = float(deg(angle_between(dirs, lead[None, :])) @ p)
     mean_err = float(deg(angle_between(dirs, mean[None, :])) @ p)
-    spread = float(deg(np.arccos(np.clip(dirs @ dirs.T, -1.0, 1.0))).max())
+    spread = float(deg(angle_between(dirs[:, None, :], dirs[None, :, :])).max())
     return argmax_err, mean_err, spread
 
 
@@ -65,8 +63,8 @@ def mode_structure(seqs: Iterable[ControlSequence]) -> dict[str, dict[str, Any]]
             continue
         modes = operator_modes(s)
         a, m, spread = expected_errors(modes)
-        p = float(modes[:, 2].max() / modes[:, 2].sum())
-        rows.setdefault(str(s.meta.get("phase")), []).append((len(modes), p, spread, a, m))
+        p_lead = float(mode_directions(modes)[1].max())
+        rows.setdefault(str(s.meta.get("phase")), []).append((len(modes), p_lead, spread, a, m))
     total = sum(len(r) for r in rows.values())
     order = [p for p in PHASES if p in rows] + sorted(set(rows) - set(PHASES))
     out = {name: _summary(rows[name], total) for name in order}

@@ -37,6 +37,7 @@ from telecam.study.report import write_report
 from telecam.study.runner import MAX_TRIAL_S
 from telecam.study.sessions import Job, PredictorSource, run_jobs
 from telecam.study.styles import draw_participants
+from telecam.training.config import TrainConfig
 
 __all__ = [
     "POPULATION_KEY",
@@ -61,7 +62,7 @@ Progress = Callable[[str, int, int], None]
 class PipelineConfig:
     """What to run: the ``design``; ``demo_trials`` manual demonstration trials per participant;
     ``train`` a model on them (when a condition needs one and no ``model`` folder is given);
-    ``epochs`` of training (40, :class:`~telecam.training.config.TrainConfig`'s default: on the
+    ``epochs`` of training (:class:`~telecam.training.config.TrainConfig`'s default, 40: on the
     participants' demonstrations 20 left the held-out error 2 degrees higher, 80 gained nothing;
     see ``docs/study.md``); ``workers`` processes; ``max_trial_s``; ``out`` folder (or none);
     ``perception``, the participants' noise model (the calibrated default, ``docs/study.md``)."""
@@ -70,7 +71,7 @@ class PipelineConfig:
     demo_trials: int = 12
     train: bool = True
     model: Path | None = None
-    epochs: int = 40
+    epochs: int = TrainConfig.epochs
     workers: int = 1
     max_trial_s: float = MAX_TRIAL_S
     out: Path | None = None
@@ -103,7 +104,6 @@ def train_on_records(records: list[ControlSequence], out: Path, *, epochs: int, 
     """Train the paper's model on ``records`` and save it as a checkpoint folder ``out``; facts."""
     from telecam.model.checkpoint import save_checkpoint
     from telecam.model.config import ModelConfig
-    from telecam.training.config import TrainConfig
     from telecam.training.dataset import TrainingSet
     from telecam.training.loop import train_network
 
