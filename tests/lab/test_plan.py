@@ -74,6 +74,16 @@ def test_study2_plan() -> None:
     assert tutorials == {"manual": 8.0, "assist": 4.0}
 
 
+def test_every_tutorial_has_its_practice_task(monkeypatch) -> None:
+    from telecam.lab import plan as plan_module
+
+    tasks = {s.condition: s.task for s in make_plan("study1", "P1").steps if s.kind == "tutorial"}
+    assert tasks == {"manual": "top-place", "dynamic": "side-place", "auto": "top-side-place",
+                     "random": "top-side-place"}  # fmt: skip
+    monkeypatch.setitem(plan_module.TUTORIAL_TASKS, "study2", {})  # no task given: the design's first
+    assert {s.task for s in make_plan("study2", "P1").steps if s.kind == "tutorial"} == {"top-place"}
+
+
 def test_short_plans_for_tests() -> None:
     plan = make_plan("study1", "3", trials=1, conditions=["manual", "auto"])
     assert set(plan.order) == {"manual", "auto"}

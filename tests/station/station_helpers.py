@@ -102,3 +102,12 @@ def right_up(view: Viewpoint) -> tuple[np.ndarray, np.ndarray]:
 
     axes = view_axes(view)
     return axes[:, 0], axes[:, 1]
+
+
+def hold_keys(page: Any, *keys: str, ms: int) -> None:
+    """Hold ``keys`` down together on a Playwright ``page`` (pressed in order, released in reverse) for ``ms`` ms."""
+    for key in keys:
+        page.keyboard.down(key)
+    page.wait_for_timeout(ms)
+    for key in reversed(keys):
+        page.keyboard.up(key)

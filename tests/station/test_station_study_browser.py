@@ -25,7 +25,7 @@ from telecam.station.bench import CHROMIUM
 from telecam.station.config import StationConfig
 from telecam.station.server import ThreadedServer
 from telecam.station.service import Station
-from tests.station.station_helpers import FixedPredictor
+from tests.station.station_helpers import FixedPredictor, hold_keys
 
 pytestmark = [
     pytest.mark.browser,
@@ -81,20 +81,12 @@ def start_trial(page: Any, index: int) -> None:
 def drive(page: Any, condition: str) -> None:
     """Some camera work in the condition's way, some gripper motion, then the final action."""
     if condition == "manual":
-        page.keyboard.down("KeyC")
-        page.keyboard.down("ArrowLeft")
-        page.wait_for_timeout(400)
-        page.keyboard.up("ArrowLeft")
-        page.keyboard.up("KeyC")
+        hold_keys(page, "KeyC", "ArrowLeft", ms=400)
     else:
         page.keyboard.press("KeyV")  # ask for a view: the camera flies there (a black screen in Study 1)
         page.wait_for_function("window.telecam.predictions.length > 0", timeout=10_000)
         page.wait_for_function("window.telecam.status.time > 0 && !window.telecam.status.flying", timeout=10_000)
-    page.keyboard.down("Shift")
-    page.keyboard.down("KeyD")
-    page.wait_for_timeout(300)
-    page.keyboard.up("KeyD")
-    page.keyboard.up("Shift")
+    hold_keys(page, "Shift", "KeyD", ms=300)
     page.wait_for_function("window.telecam.status.seq >= window.telecam.seq", timeout=10_000)
     page.keyboard.press("Space")
 
@@ -194,11 +186,7 @@ def test_a_closed_browser_resumes_at_the_same_step_and_loses_nothing(browser, se
     page.click("#next")
     at_step(page, 2, "trial")
     start_trial(page, 2)
-    page.keyboard.down("Shift")
-    page.keyboard.down("KeyW")
-    page.wait_for_timeout(400)
-    page.keyboard.up("KeyW")
-    page.keyboard.up("Shift")
+    hold_keys(page, "Shift", "KeyW", ms=400)
     page.wait_for_function("window.telecam.status.time > 0.3", timeout=10_000)
     first_trial = page.evaluate("window.telecam.status.trial")
     ctx.close()  # the browser closes mid-trial

@@ -5,11 +5,12 @@ from __future__ import annotations
 from telecam.lab.plan import make_plan
 from telecam.lab.questionnaires import CONTROL, TLX
 from telecam.station.study_pages import state_message
+from telecam.station.study_protocol import MAX_TEXT
 
 
 def states(design: str, participant: str = "P01", **kw: object) -> list[dict]:
     plan = make_plan(design, participant, **kw)  # type: ignore[arg-type]
-    return [state_message(plan, i, mask=design == "study1", practice_task="top-place") for i in range(len(plan.steps))]
+    return [state_message(plan, i, mask=design == "study1") for i in range(len(plan.steps))]
 
 
 def test_study2_asks_no_goal_understanding_and_ranks_nothing() -> None:
@@ -43,3 +44,9 @@ def test_study1_items_anchors_ranking_and_the_keys_of_each_mode() -> None:
     trial = by_mode[("trial", "auto")]["step"]
     assert (trial["trial"], trial["trials_in_condition"], trial["name"]) == (1, 1, "Auto-Cam")
     assert len(trial["initial_view"]) == 3
+
+
+def test_the_demographics_text_fields_carry_their_length_limit() -> None:
+    (page,) = [s["page"] for s in states("study2") if s["step"]["kind"] == "demographics"]
+    limits = {f["key"]: f["max_length"] for f in page["fields"]}
+    assert limits["field"] == MAX_TEXT and limits["age"] is None and limits["gender"] is None

@@ -12,13 +12,21 @@ from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.geometry import Viewpoint, angle_between
 from telecam.station.protocol import CameraInput, Control, GripperInput, Request, Reset, Toggle
 from telecam.station.study_session import StudySession, TrialSetup
+from telecam.study.design import TrialSpec
 from tests.station.station_helpers import FakeClock, FixedPredictor, Harness
 
 VIEWS = [(Viewpoint.from_degrees(40.0, 70.0), 0.9), (Viewpoint.from_degrees(75.0, -30.0), 0.6)]
 
 
+def make_setup(participant: str = "P01", step: int = 2, kind: str = "trial", mode: str = "manual",
+               task: str = "top-place", repeat: int = 1, view: Any = None, layout_seed: Any = None,
+               mask: bool = False) -> TrialSetup:  # fmt: skip
+    """A setup from the flat fields of a step (its trial's spec made of ``task`` .. ``layout_seed``)."""
+    return TrialSetup(participant, step, kind, mode, TrialSpec(task, repeat, view, layout_seed), mask)
+
+
 def setup(kind: str = "trial", mode: str = "manual", task: str = "top-place", **kw: Any) -> TrialSetup:
-    return TrialSetup("P01", kw.pop("step", 2), kind, mode, task, **kw)
+    return make_setup(kind=kind, mode=mode, task=task, **kw)
 
 
 class StudyHarness(Harness):
@@ -163,4 +171,4 @@ def test_study1_masks_the_auto_flight_and_offers_no_alternatives() -> None:
 def test_a_trial_setup_validates_itself(change, error) -> None:
     fields = {"participant": "P01", "step": 2, "kind": "trial", "mode": "manual", "task": "top-place", **change}
     with pytest.raises(error):
-        TrialSetup(**fields)
+        make_setup(**fields)

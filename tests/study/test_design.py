@@ -5,7 +5,8 @@ import itertools
 import pytest
 
 from telecam.errors import ConfigError, UnknownChoiceError
-from telecam.study.design import latin_square, make_design
+from telecam.geometry.spherical import Viewpoint
+from telecam.study.design import TrialSpec, latin_square, make_design
 
 
 @pytest.mark.parametrize("k", [1, 2, 3, 4, 5, 6])
@@ -56,3 +57,14 @@ def test_design_validation() -> None:
         make_design("study1", modes=("auto", "auto"))
     with pytest.raises(ConfigError, match="participants must be an integer >= 1"):
         make_design("study1", participants=0)
+
+
+@pytest.mark.parametrize(("change", "error"), [
+    ({"task": "juggle"}, UnknownChoiceError), ({"repeat": 0}, ConfigError), ({"repeat": True}, ConfigError),
+    ({"view": (50.0, 10.0)}, ConfigError), ({"layout_seed": -3}, ConfigError), ({"layout_seed": 1.5}, ConfigError),
+])  # fmt: skip
+def test_a_trial_spec_validates_itself(change, error) -> None:
+    fields = {"task": "top-place", "repeat": 1, "view": Viewpoint.from_degrees(50.0, 10.0), "layout_seed": 7}
+    TrialSpec(**fields)  # type: ignore[arg-type]
+    with pytest.raises(error):
+        TrialSpec(**{**fields, **change})  # type: ignore[arg-type]

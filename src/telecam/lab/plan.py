@@ -19,7 +19,8 @@ times, each with its own random cube layout (``layout_seed`` for
 Tutorials: the paper taught Study 1's three ways of controlling the camera on fixed tasks
 (Manu-Cam on top-place, Dyna-Cam on side-place, Auto-Cam on top-side-place, about 5 minutes each;
 Rand-Cam works like Auto-Cam for the user) and gave 8 and 4 minutes to Manu-Cam and Assist-Cam
-in Study 2. Each condition here has its own tutorial step with that task and ``minutes``.
+in Study 2. Each condition here has its own tutorial step with that task (a condition without
+one: the design's first task) and ``minutes``.
 """
 
 from __future__ import annotations
@@ -169,9 +170,10 @@ class StudyPlan:
             raise DataError(f"not a study plan ({type(e).__name__}: {e})") from None
 
 
-def _tutorial(design: str, condition: str, index: int) -> Step:
+def _tutorial(design: str, condition: str, index: int, default_task: str) -> Step:
+    """The tutorial of ``condition``: on its :data:`TUTORIAL_TASKS` task (``default_task`` where none is given)."""
     minutes = TUTORIAL_MINUTES.get(design, {})
-    return Step(index, "tutorial", condition, task=TUTORIAL_TASKS.get(design, {}).get(condition),
+    return Step(index, "tutorial", condition, task=TUTORIAL_TASKS.get(design, {}).get(condition, default_task),
                 minutes=minutes.get(condition, minutes.get("*")))  # fmt: skip
 
 
@@ -210,7 +212,7 @@ def make_plan(
     order = d.order(number)
     steps: list[Step] = [Step(0, "intro")]
     for k, cond in enumerate(order):
-        steps.append(_tutorial(design, cond, len(steps)))
+        steps.append(_tutorial(design, cond, len(steps), d.tasks[0]))
         for t, spec in enumerate(specs, start=1):
             view = None if spec.view is None else (*spec.view.degrees, float(spec.view.r))
             steps.append(Step(len(steps), "trial", cond, spec.task, spec.repeat, t, view, spec.layout_seed))

@@ -16,19 +16,16 @@ from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 from telecam.data.record import ControlSequence
 from telecam.data.sqlite import SequenceStore
 from telecam.errors import TelecamError
 from telecam.model.api import Predictor
 from telecam.model.config import ModelConfig
 from telecam.station.config import StationConfig
-from telecam.station.runner import SessionRunner
 from telecam.station.serving import ServingModel
 from telecam.station.session import Session
-from telecam.station.sessions import SessionHandle, SessionRegistry
-from telecam.station.streaming import LatestFrame, Outbox, RateMeter
+from telecam.station.sessions import SessionHandle, SessionRegistry, new_handle
+from telecam.station.streaming import Outbox, RateMeter
 from telecam.station.trainer import OnlineTrainer, TrainerSettings, latest_checkpoint, next_version
 
 if TYPE_CHECKING:
@@ -129,25 +126,23 @@ class Station:
         self._poke.set()
         self.registry.close_all()
         if self.study is not None:
-            self.study.registry.close_all()
+            self.study.close()  # its sessions end before the writer does: their last records are committed
         if self._poller.is_alive():
             self._poller.join(2.0)
         if self.trainer is not None:
             self.trainer.stop()
         self._writer.shutdown(wait=True)
         self.store.close()
-        if self.study is not None:
-            self.study.close()
 
     # -- sessions ---------------------------------------------------------------------------------------
     def _new_handle(self, sid: str) -> SessionHandle:
         self._sessions_made += 1
-        seed = int(np.random.SeedSequence([self.config.seed, self._sessions_made]).generate_state(1)[0])
-        frames, outbox = LatestFrame(), Outbox()
-        session = Session(sid, self.config, self.serving, record=lambda r: self.record(r, outbox), post=outbox.post,
-                          run_id=self.run_id, seed=seed)  # fmt: skip
-        runner = SessionRunner(session, fps=self.config.fps, quality=self.config.quality, frames=frames, outbox=outbox)
-        return SessionHandle(session, runner, frames, outbox)
+
+        def build(outbox: Outbox, seed: int) -> Session:
+            return Session(sid, self.config, self.serving, record=lambda r: self.record(r, outbox), post=outbox.post,
+                           run_id=self.run_id, seed=seed)  # fmt: skip
+
+        return new_handle(self.config, build, self._sessions_made)
 
     # -- records ------------------------------------------------------------------------------------------
     def record(self, record: ControlSequence, outbox: Outbox | None = None) -> None:

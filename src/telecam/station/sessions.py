@@ -15,12 +15,15 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from telecam.errors import TelecamError
+from telecam.station.config import StationConfig
 from telecam.station.runner import SessionRunner
 from telecam.station.session import Session
 from telecam.station.streaming import LatestFrame, Outbox, RateMeter
 
-__all__ = ["SessionHandle", "SessionLimitError", "SessionRegistry", "valid_session_id"]
+__all__ = ["SessionHandle", "SessionLimitError", "SessionRegistry", "new_handle", "valid_session_id"]
 
 log = logging.getLogger("telecam.station.sessions")
 
@@ -67,13 +70,33 @@ class SessionHandle:
 
 
 Factory = Callable[[str], SessionHandle]
+"""Makes the handle of a new session, given its id."""
+Build = Callable[[Outbox, int], Session]
+"""Makes a session, given its outbox (its messages to the page) and its random seed."""
+
+
+def new_handle(config: StationConfig, build: Build, *keys: int) -> SessionHandle:
+    """The session of ``build(outbox, seed)`` with its runner (at ``config``'s frame rate and JPEG
+    quality), frame slot and outbox; ``seed`` is drawn from ``config.seed`` and ``keys`` (e.g. how
+    many sessions were made before it)."""
+    seed = int(np.random.SeedSequence([config.seed, *keys]).generate_state(1)[0])
+    frames, outbox = LatestFrame(), Outbox()
+    session = build(outbox, seed)
+    runner = SessionRunner(session, fps=config.fps, quality=config.quality, frames=frames, outbox=outbox)
+    return SessionHandle(session, runner, frames, outbox)
 
 
 class SessionRegistry:
-    """Open, find, attach, detach and expire sessions (thread-safe)."""
+    """Open, find, attach, detach and expire sessions (thread-safe). ``factory`` makes the new
+    sessions (``None``: each :meth:`open` names its own)."""
 
     def __init__(
-        self, factory: Factory, *, max_sessions: int, ttl_s: float, clock: Callable[[], float] = time.monotonic
+        self,
+        factory: Factory | None = None,
+        *,
+        max_sessions: int,
+        ttl_s: float,
+        clock: Callable[[], float] = time.monotonic,
     ) -> None:
         self._factory = factory
         self.max_sessions = max_sessions
@@ -90,9 +113,9 @@ class SessionRegistry:
         with self._lock:
             return list(self._handles.values())
 
-    def open(self, sid: str | None) -> tuple[SessionHandle, bool]:
-        """The session ``sid`` if it is known (``resumed`` True), else a new one; raises
-        :class:`SessionLimitError` when ``max_sessions`` are open."""
+    def open(self, sid: str | None, factory: Factory | None = None) -> tuple[SessionHandle, bool]:
+        """The session ``sid`` if it is known (``resumed`` True), else a new one made by ``factory``
+        (``None``: the registry's); raises :class:`SessionLimitError` when ``max_sessions`` are open."""
         self.reap()
         with self._lock:
             if sid is not None and sid in self._handles:
@@ -101,8 +124,11 @@ class SessionRegistry:
                 raise SessionLimitError(
                     f"the station is full: {self.max_sessions} session(s) are open; close a tab or wait"
                 )
+            make = factory if factory is not None else self._factory
+            if make is None:
+                raise TelecamError("session registry: no factory to make a new session with")
             new = secrets.token_urlsafe(ID_BYTES)
-            handle = self._factory(new)
+            handle = make(new)
             handle.detached_at = self._clock()  # until a page attaches
             self._handles[new] = handle
         handle.runner.start()

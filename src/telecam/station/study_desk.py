@@ -20,7 +20,8 @@ from __future__ import annotations
 import logging
 import threading
 from collections.abc import Callable
-from typing import Any
+from functools import partial
+from typing import Any, cast
 
 import numpy as np
 
@@ -30,14 +31,13 @@ from telecam.geometry.spherical import Viewpoint
 from telecam.lab.plan import Step, StudyPlan, make_plan
 from telecam.lab.store import StudyStore
 from telecam.station.config import StationConfig
-from telecam.station.runner import SessionRunner
 from telecam.station.serving import ServingModel
-from telecam.station.sessions import SessionHandle, SessionRegistry
-from telecam.station.streaming import LatestFrame, Outbox
+from telecam.station.sessions import SessionHandle, SessionRegistry, new_handle
+from telecam.station.streaming import Outbox
 from telecam.station.study_pages import state_message
 from telecam.station.study_protocol import Submit
 from telecam.station.study_session import SETUP_KINDS, StudySession, TrialSetup
-from telecam.study.design import make_design
+from telecam.study.design import TrialSpec, make_design
 
 __all__ = ["StepConflict", "StudyDesk", "check_study", "plan_for", "study_url"]
 
@@ -99,19 +99,15 @@ class StudyDesk:
     here, at start (:func:`check_study`)."""
 
     def __init__(self, config: StationConfig, serving: ServingModel, record: Record, *, run_id: str = "local") -> None:
-        if config.study is None:
-            raise ConfigError("station: no study configured (--study study1|study2)")
         self.config = config
-        self.design = make_design(config.study, seed=config.seed)
+        self.design = make_design(check_study(config).design, seed=config.seed)
         self.serving = serving
         self.run_id = run_id
         self._record = record
-        check_study(config)
         self.store = StudyStore(config.db)
-        self.registry = SessionRegistry(self._new_handle, max_sessions=config.max_sessions, ttl_s=config.session_ttl_s)
+        self.registry = SessionRegistry(max_sessions=config.max_sessions, ttl_s=config.session_ttl_s)  # open_step's
         self._lock = threading.RLock()
         self._sids: dict[str, str] = {}
-        self._opening: TrialSetup | None = None
         self._sessions_made = 0
 
     def close(self) -> None:
@@ -119,13 +115,9 @@ class StudyDesk:
         self.store.close()
 
     # -- plans and states -----------------------------------------------------------------------------
-    def make_plan(self, participant: str) -> StudyPlan:
-        """A new plan for ``participant`` in this study (see :func:`plan_for`)."""
-        return plan_for(self.config, participant)
-
     def begin(self, participant: str) -> dict[str, Any]:
-        """Start ``participant``'s plan, or resume the stored one; their state."""
-        plan = self.make_plan(participant)
+        """Start ``participant``'s plan (:func:`plan_for`), or resume the stored one; their state."""
+        plan = plan_for(self.config, participant)
         with self._lock:
             self.store.begin(plan)
             return self.state(participant)
@@ -134,7 +126,7 @@ class StudyDesk:
         """Where ``participant`` is (see :func:`~telecam.station.study_pages.state_message`)."""
         with self._lock:
             plan, index = self.store.plan(participant), self.store.progress(participant)
-        return state_message(plan, index, mask=self.design.mask, practice_task=self.design.tasks[0])
+        return state_message(plan, index, mask=self.design.mask)
 
     def participants(self) -> list[dict[str, Any]]:
         """Every participant of this study in the database, in the order they began, for the
@@ -185,9 +177,8 @@ class StudyDesk:
     def setup(self, plan: StudyPlan, step: Step) -> TrialSetup:
         """What the session runs for tutorial or trial ``step`` of ``plan``."""
         view = None if step.initial_view is None else Viewpoint.from_degrees(*step.initial_view)
-        task = step.task or self.design.tasks[0]
-        return TrialSetup(plan.participant, step.index, step.kind, str(step.condition), task, step.repeat or 1, view,
-                          step.layout_seed, self.design.mask)  # fmt: skip
+        spec = TrialSpec(str(step.task), step.repeat or 1, view, step.layout_seed)
+        return TrialSetup(plan.participant, step.index, step.kind, str(step.condition), spec, self.design.mask)
 
     def open_step(self, participant: str, step: int) -> tuple[SessionHandle, bool]:
         """The session of ``participant``, set to run their current tutorial or trial ``step`` from its
@@ -197,39 +188,32 @@ class StudyDesk:
             if s.kind not in SETUP_KINDS:
                 raise StepConflict(f"step {step} is a {s.kind} step; it has no video", self.state(participant))
             setup = self.setup(plan, s)
-            self._opening = setup
-            try:
-                handle, resumed = self.registry.open(self._sids.get(participant))
-            finally:
-                self._opening = None
+            handle, resumed = self.registry.open(self._sids.get(participant), partial(self._new_handle, setup))
             self._sids[participant] = handle.id
-        if resumed and isinstance(handle.session, StudySession):  # every session of this registry is one
-            handle.session.assign(setup)
+        if resumed:
+            _study_session(handle).assign(setup)
         return handle, resumed
 
     def hello(self, handle: SessionHandle) -> dict[str, Any]:
         """What the study adds to (and changes in) the session's ``hello``: the step it runs."""
-        session = handle.session
-        if not isinstance(session, StudySession):
-            return {"study": None}
+        session = _study_session(handle)
         s = session.assigned
-        study = {"participant": s.participant, "step": s.step, "kind": s.kind, "mode": s.mode, "task": s.task}
-        return {"study": study, "task": s.task, "mode": s.mode, "alternatives": 0}
+        task = s.spec.task
+        study = {"participant": s.participant, "step": s.step, "kind": s.kind, "mode": s.mode, "task": task}
+        return {"study": study, "task": task, "mode": s.mode, "alternatives": session.alternatives}
 
-    def _new_handle(self, sid: str) -> SessionHandle:
-        setup = self._opening
-        if setup is None:  # pragma: no cover - the registry opens only from open_step
-            raise DataError("a study session opens only for a step (open_step)")
+    def _new_handle(self, setup: TrialSetup, sid: str) -> SessionHandle:
+        """A new session (id ``sid``) that starts with ``setup``; seeded by the participant's number."""
         self._sessions_made += 1
         number = self.store.plan(setup.participant).number
-        seed = int(np.random.SeedSequence([self.config.seed, number, self._sessions_made]).generate_state(1)[0])
-        frames, outbox = LatestFrame(), Outbox()
-        session = StudySession(
-            sid, self.config, self.serving, setup=setup, seed=seed, run_id=self.run_id, post=outbox.post,
-            on_trial=lambda s, row: self._trial_done(s, row, outbox), record=lambda r: self._record(r, outbox),
-        )  # fmt: skip
-        runner = SessionRunner(session, fps=self.config.fps, quality=self.config.quality, frames=frames, outbox=outbox)
-        return SessionHandle(session, runner, frames, outbox)
+
+        def build(outbox: Outbox, seed: int) -> StudySession:
+            return StudySession(
+                sid, self.config, self.serving, setup=setup, seed=seed, run_id=self.run_id, post=outbox.post,
+                on_trial=lambda s, row: self._trial_done(s, row, outbox), record=lambda r: self._record(r, outbox),
+            )  # fmt: skip
+
+        return new_handle(self.config, build, number, self._sessions_made)
 
     def _trial_done(self, setup: TrialSetup, row: dict[str, Any], outbox: Outbox) -> None:
         """Store a finished trial's measures and complete its step (in the session's thread); tell the page."""
@@ -245,8 +229,13 @@ class StudyDesk:
             log.error("study: trial of %s at step %d not stored: %s", p, setup.step, e)
             outbox.post({"type": "error", "message": f"trial not stored: {e}"}, None)
             return
-        log.info("study: %s finished trial step %d (%s, %s)", p, setup.step, setup.mode, setup.task)
+        log.info("study: %s finished trial step %d (%s, %s)", p, setup.step, setup.mode, setup.spec.task)
         outbox.post({"type": "study", "completed": setup.step, "measures": _shown(measures), **state}, None)
+
+
+def _study_session(handle: SessionHandle) -> StudySession:
+    """The session of a handle of the desk's registry: a :class:`StudySession` (:meth:`StudyDesk._new_handle`)."""
+    return cast(StudySession, handle.session)
 
 
 def _shown(measures: dict[str, Any]) -> dict[str, Any]:

@@ -14,6 +14,7 @@ from typing import Any
 from telecam.camera.settings import MODE_NAMES as NAMES
 from telecam.lab.plan import Step, StudyPlan
 from telecam.lab.questionnaires import DEMOGRAPHICS, LIKERT_MAX, LIKERT_MIN, condition_questionnaires
+from telecam.station.study_protocol import MAX_TEXT
 from telecam.study.design import masks_flights
 
 __all__ = ["GRIPPER_KEYS", "MODE_KEYS", "TASK_TEXT", "state_message"]
@@ -68,7 +69,8 @@ def _page(plan: StudyPlan, step: Step, mask: bool) -> dict[str, Any]:
                                   "max": LIKERT_MAX}}  # fmt: skip
     if step.kind == "demographics":
         fields = [{"key": f.key, "text": f.text, "kind": f.kind, "choices": list(f.choices), "lo": f.lo, "hi": f.hi,
-                   "required": f.required} for f in DEMOGRAPHICS]  # fmt: skip
+                   "required": f.required, "max_length": MAX_TEXT if f.kind == "text" else None}
+                  for f in DEMOGRAPHICS]  # fmt: skip
         return {"fields": fields}
     if step.kind == "ranking":
         return {"choices": [{"key": c, "name": _name(c)} for c in plan.order]}
@@ -82,22 +84,20 @@ def _page(plan: StudyPlan, step: Step, mask: bool) -> dict[str, Any]:
     return {}
 
 
-def state_message(plan: StudyPlan, index: int, *, mask: bool, practice_task: str) -> dict[str, Any]:
+def state_message(plan: StudyPlan, index: int, *, mask: bool) -> dict[str, Any]:
     """The ``study`` state of ``plan``'s participant at step ``index`` (its progress): ``participant``,
     ``design``, ``order`` (and ``names`` of the conditions), ``index``, ``total`` steps,
     ``trials_per_condition``, ``finished``, the ``step`` (:meth:`Step.to_dict` plus the condition's ``name``, its
     ``condition_number`` and ``trials_in_condition``) and the kind-specific ``page``. ``mask``:
-    the design masks flights (Study 1); ``practice_task``: a tutorial's task when its step has none.
+    the design masks flights (Study 1).
 
     >>> from telecam.lab.plan import make_plan
-    >>> m = state_message(make_plan("study2", "P1"), 1, mask=False, practice_task="top-place")
+    >>> m = state_message(make_plan("study2", "P1"), 1, mask=False)
     >>> m["step"]["kind"], m["step"]["name"], m["step"]["condition_number"], m["total"]
     ('tutorial', 'Assist-Cam', 1, 18)
     """
     index = min(index, plan.done_index)
     step = plan.step(index)
-    if step.kind == "tutorial" and step.task is None:
-        step = Step(**{**step.to_dict(), "task": practice_task, "initial_view": step.initial_view})
     described = {**step.to_dict(), "name": _name(step.condition), **_condition_place(plan, step)}
     return {
         "type": "study",

@@ -20,6 +20,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from telecam.lab.forms import TEXT_MAX_CHARS
 from telecam.station.protocol import ProtocolError, check_fields, show_value
 
 __all__ = [
@@ -39,8 +40,8 @@ MAX_STEP = 100_000
 """Largest step index on the wire."""
 MAX_ANSWERS = 64
 """Most answers in one submission."""
-MAX_TEXT = 200
-"""Longest text answer, characters."""
+MAX_TEXT = TEXT_MAX_CHARS
+"""Longest text answer, characters (a form's text field's: :data:`telecam.lab.forms.TEXT_MAX_CHARS`)."""
 MAX_KEY = 40
 """Longest item key, participant ID or condition name, characters."""
 _NAME = re.compile(r"^[A-Za-z0-9_.-]+$")

@@ -31,13 +31,13 @@ from telecam.data.record import ControlSequence
 from telecam.errors import ConfigError, TelecamError, UnknownChoiceError
 from telecam.geometry.spherical import Viewpoint
 from telecam.sim import Workplace
-from telecam.sim.tasks import TASKS
 from telecam.station.config import StationConfig
 from telecam.station.protocol import Message, Reset
 from telecam.station.serving import ServingModel
 from telecam.station.session import Post, Session
 from telecam.study.design import TrialSpec, masks_flights
 from telecam.study.measures import trial_row
+from telecam.study.runner import lay_out
 
 __all__ = ["SETUP_KINDS", "StudySession", "TrialSetup"]
 
@@ -48,18 +48,15 @@ SETUP_KINDS = ("tutorial", "trial")
 @dataclass(frozen=True)
 class TrialSetup:
     """What one study step runs: ``participant``, the plan's ``step`` index, its ``kind`` (one of
-    :data:`SETUP_KINDS`), the camera ``mode`` (the condition) and ``task``; the ``repeat`` of the
-    task in its condition (1-based), the initial ``view`` (``None``: the task's), the cube
-    ``layout_seed`` (``None``: the task's fixed layout) and ``mask`` (Study 1's black screen)."""
+    :data:`SETUP_KINDS`), the camera ``mode`` (the condition), the trial's ``spec`` (task, its
+    ``repeat`` in the condition, initial view, cube layout: validated by
+    :class:`~telecam.study.design.TrialSpec`) and ``mask`` (Study 1's black screen)."""
 
     participant: str
     step: int
     kind: str
     mode: str
-    task: str
-    repeat: int = 1
-    view: Viewpoint | None = None
-    layout_seed: int | None = None
+    spec: TrialSpec
     mask: bool = False
 
     def __post_init__(self) -> None:
@@ -67,22 +64,10 @@ class TrialSetup:
             raise UnknownChoiceError("study step kind", self.kind, SETUP_KINDS)
         if self.mode not in MODES:
             raise UnknownChoiceError("camera mode", self.mode, MODES)
-        if self.task not in TASKS:
-            raise UnknownChoiceError("task", self.task, TASKS)
-        for name, low in (("step", 0), ("repeat", 1)):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < low:
-                raise ConfigError(f"study trial setup: {name} must be an integer >= {low}, got {v!r}")
-        if self.view is not None and not isinstance(self.view, Viewpoint):
-            raise ConfigError(f"study trial setup: view must be a Viewpoint, got {type(self.view).__name__}")
-        seed = self.layout_seed
-        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
-            raise ConfigError(f"study trial setup: layout_seed must be an integer >= 0, got {seed!r}")
-
-    @property
-    def spec(self) -> TrialSpec:
-        """The trial as the study's measures know it."""
-        return TrialSpec(self.task, self.repeat, self.view, self.layout_seed)
+        if isinstance(self.step, bool) or not isinstance(self.step, int) or self.step < 0:
+            raise ConfigError(f"study trial setup: step must be an integer >= 0, got {self.step!r}")
+        if not isinstance(self.spec, TrialSpec):
+            raise ConfigError(f"study trial setup: spec must be a TrialSpec, got {type(self.spec).__name__}")
 
 
 OnTrial = Callable[[TrialSetup, dict[str, Any]], None]
@@ -109,7 +94,7 @@ class StudySession(Session):
     ) -> None:
         super().__init__(sid, config, serving, record=record, post=post, run_id=run_id, seed=seed, clock=clock)
         self.setup = setup
-        self.task, self.mode = setup.task, setup.mode
+        self.task, self.mode = setup.spec.task, setup.mode
         self._on_trial = on_trial
         self._setup_lock = threading.Lock()
         self._pending: TrialSetup | None = None
@@ -127,12 +112,17 @@ class StudySession(Session):
         with self._setup_lock:
             return self._pending if self._pending is not None else self.setup
 
+    @property
+    def alternatives(self) -> int:
+        """How many alternative views a request offers: those of the study's camera settings (none)."""
+        return self._camera_settings().alternatives
+
     # -- the session's thread --------------------------------------------------------------------------
     def open(self) -> None:
         with self._setup_lock:
             pending, self._pending = self._pending, None
         if pending is not None:
-            self.setup, self.task, self.mode = pending, pending.task, pending.mode
+            self.setup, self.task, self.mode = pending, pending.spec.task, pending.mode
         super().open()
 
     def step(self, elapsed: float) -> None:
@@ -140,7 +130,7 @@ class StudySession(Session):
             pending, self._pending = self._pending, None
         if pending is not None:
             self.setup = pending
-            self._reset(pending.task, pending.mode)  # a new workplace or camera only where they change
+            self._reset(pending.spec.task, pending.mode)  # a new workplace or camera only where they change
         super().step(elapsed)
 
     def measures(self) -> dict[str, Any]:
@@ -169,8 +159,7 @@ class StudySession(Session):
         return {**study, "participant": s.participant, "study_step": s.step, "study_kind": s.kind}
 
     def _lay_out(self, wp: Workplace) -> None:
-        s = self.setup
-        wp.reset(s.layout_seed, randomize=s.layout_seed is not None, view=s.view)
+        lay_out(wp, self.setup.spec)
 
     def _start_trial(self) -> None:
         self._finals = {}

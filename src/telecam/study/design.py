@@ -82,6 +82,17 @@ class TrialSpec:
     view: Viewpoint | None = None
     layout_seed: int | None = None
 
+    def __post_init__(self) -> None:
+        if self.task not in TASKS:
+            raise UnknownChoiceError("task", self.task, TASKS)
+        if isinstance(self.repeat, bool) or not isinstance(self.repeat, int) or self.repeat < 1:
+            raise ConfigError(f"trial spec: repeat must be an integer >= 1, got {self.repeat!r}")
+        if self.view is not None and not isinstance(self.view, Viewpoint):
+            raise ConfigError(f"trial spec: view must be a Viewpoint, got {type(self.view).__name__}")
+        seed = self.layout_seed
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
+            raise ConfigError(f"trial spec: layout_seed must be an integer >= 0, got {seed!r}")
+
 
 @dataclass(frozen=True)
 class StudyDesign:

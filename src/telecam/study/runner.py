@@ -31,7 +31,7 @@ from telecam.study.measures import trial_row
 from telecam.study.participant import SimulatedParticipant
 from telecam.study.scene import DECISION_DT, Action, Scene
 
-__all__ = ["MAX_TRIAL_S", "TrialRun", "make_camera", "run_trial", "scene_of"]
+__all__ = ["MAX_TRIAL_S", "TrialRun", "lay_out", "make_camera", "run_trial", "scene_of"]
 
 MAX_TRIAL_S = 180.0
 """A trial still running after this many simulated seconds ends as a failure."""
@@ -56,6 +56,12 @@ def make_camera(mode: str, predictor: Predictor | None, rng: np.random.Generator
     if mode in ("auto", "assist") and predictor is None:
         raise ConfigError(f"study: camera mode {mode!r} needs a viewpoint model (train one or pass --model)")
     return make_controller(mode, predictor=predictor, rng=rng, **settings)
+
+
+def lay_out(wp: Workplace, spec: TrialSpec) -> None:
+    """Reset ``wp`` for a new trial of ``spec``: its cube layout (``layout_seed``; ``None``: the
+    task's fixed one) and initial view (``None``: the task's)."""
+    wp.reset(spec.layout_seed, randomize=spec.layout_seed is not None, view=spec.view)
 
 
 def _wrap(a: float, period: float) -> float:
@@ -123,7 +129,7 @@ def run_trial(
 ) -> TrialRun:
     """Run one trial of ``spec`` in ``mode``; the row of measures (``meta`` added to it) and, with
     ``collect``, the attempts as telecam-sequence records (through the workplace's recorder)."""
-    wp.reset(spec.layout_seed, randomize=spec.layout_seed is not None, view=spec.view)
+    lay_out(wp, spec)
     camera.reset()
     dynamic = mode == "dynamic"
     look_at: np.ndarray | None = None  # the target, except in dynamic (the gripper, once it ticked)

@@ -224,7 +224,7 @@
           ...f.choices.map((c) => el("option", { value: c, text: c })));
       } else {
         input = el("input", { name: f.key, type: f.kind === "int" ? "number" : "text", min: f.lo, max: f.hi,
-          maxlength: f.kind === "text" ? 200 : null });
+          maxlength: f.max_length });
       }
       form.append(el("label", {}, el("span", { text: f.text + (f.required ? " *" : "") }), input));
     }
