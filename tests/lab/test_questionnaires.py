@@ -11,6 +11,8 @@ from telecam.lab.questionnaires import (
     CONTROL,
     DEMOGRAPHICS,
     TLX,
+    as_int,
+    condition_questionnaire,
     condition_questionnaires,
     cronbach_alpha,
     questionnaire,
@@ -100,6 +102,21 @@ def test_study2_leaves_goal_understanding_out() -> None:
         condition_questionnaires("study3", "manual")
     with pytest.raises(UnknownChoiceError):
         condition_questionnaires("study1", "joystick")
+
+
+def test_condition_questionnaire_by_key() -> None:
+    assert condition_questionnaire("study1", "auto", "control") is CONTROL
+    assert condition_questionnaire("study2", "assist", "control") == condition_questionnaires("study2", "assist")[1]
+    assert condition_questionnaire("study2", "manual", "tlx") is TLX
+    with pytest.raises(
+        UnknownChoiceError, match="unknown questionnaire of study1 'ranking'; choose one of: control, tlx"
+    ):
+        condition_questionnaire("study1", "auto", "ranking")
+
+
+def test_as_int_takes_what_a_form_sends() -> None:
+    assert [as_int(v) for v in (3, np.int64(4), 5.0, " 6 ", "-2")] == [3, 4, 5, 6, -2]
+    assert [as_int(v) for v in (True, 2.5, "2.5", "", None, "x")] == [None] * 6
 
 
 def test_demographics_only_age_is_required() -> None:

@@ -15,7 +15,7 @@ from scipy import stats
 from telecam.cli import main
 from telecam.lab.analysis import analyze_study
 from telecam.lab.plan import Step, StudyPlan, make_plan
-from telecam.lab.questionnaires import CONTROL, TLX, condition_questionnaires
+from telecam.lab.questionnaires import CONTROL, TLX, condition_questionnaire
 from telecam.lab.report import write_study_report
 from telecam.lab.store import StudyStore
 
@@ -50,7 +50,7 @@ def _answers(plan: StudyPlan, step: Step) -> dict[str, Any]:
         return {"age": AGES.get(plan.participant, 30), "gender": "female" if plan.number % 2 else "male"}
     if step.kind == "ranking":
         return {"ranking": RANKINGS[plan.participant]}
-    (q,) = [q for q in condition_questionnaires(plan.design, str(step.condition)) if q.key == step.questionnaire]
+    q = condition_questionnaire(plan.design, str(step.condition), str(step.questionnaire))
     return {i.key: answer(plan.participant, str(step.condition), i.key) for i in q.items}
 
 
@@ -187,8 +187,9 @@ def test_study2_groups_and_group_tests(study2: tuple[Path, dict[str, Any]]) -> N
         assert pair["p"] == pytest.approx(stats.ttest_rel(a, m).pvalue, rel=1e-5)
     all_a = [score(p, "assist", "fluency") for p in R_AUTO]
     all_m = [score(p, "manual", "fluency") for p in R_AUTO]
-    assert entry is not None and result["questionnaires"]["scales"]["fluency"]["pairs"]["assist vs manual"]["p"] == (
-        pytest.approx(stats.ttest_rel(all_a, all_m).pvalue, rel=1e-5))  # fmt: skip
+    fluency = result["questionnaires"]["scales"]["fluency"]["pairs"]["assist vs manual"]
+    assert fluency["n"] == len(R_AUTO) and fluency["other"] == "manual"
+    assert fluency["p"] == pytest.approx(stats.ttest_rel(all_a, all_m).pvalue, rel=1e-5)
     table3 = result["assist"]["table3"]["G_A"]["task_time"]
     assist = np.mean([np.mean([_trial(make_plan("study2", p, trials=2), s)["task_time"]
                                for s in make_plan("study2", p, trials=2).trials if s.condition == "assist"])
@@ -206,6 +207,24 @@ def test_write_study_report_files(study2: tuple[Path, dict[str, Any]], tmp_path:
     text = page.read_text()
     assert "Table 3" in text and "Table 4" in text and "G_A" in text and "data:image/png;base64," in text
     assert json.loads((tmp_path / "out" / "result.json").read_text())["assist"]["G_A"] == ["P1", "P2"]
+
+
+def test_study2_before_any_assist_trial_is_still_study2(tmp_path: Path) -> None:
+    with StudyStore(tmp_path / "station.db") as store:
+        for pid in ("P2", "P4"):  # manual first: both stop at the break, before any assist trial
+            plan = make_plan("study2", pid, trials=2)
+            assert plan.order[0] == "manual"
+            walk(store, plan, _trial, _answers, stop=next(s.index for s in plan.steps if s.kind == "break") + 1)
+        result = analyze_study(store)
+    assert result["design"] == "study2" and not result.get("assist") and "ranking" not in result
+    fluency = result["questionnaires"]["scales"]["fluency"]
+    assert "anova" not in fluency and set(fluency["groups"]) == {"G_A", "G_M"}
+    assert fluency["summary"]["manual"]["n"] == 2 and fluency["groups"]["G_A"]["summary"]["manual"]["n"] == 0
+    assert [p["next"] for p in result["progress"]] == ["tutorial (assist)", "tutorial (assist)"]
+    write_study_report(result, tmp_path / "out")
+    names = {p.name for p in (tmp_path / "out").iterdir()}
+    assert {"fig9.png", "fig10a.png", "fig10b.png", "report.html"} <= names  # Study 2's figures, not Fig. 6
+    assert not {"fig6_tlx.png", "fig6_control.png", "fig8.png"} & names
 
 
 def _cli(args: list[str]) -> tuple[int, str, str]:

@@ -11,7 +11,7 @@ import pytest
 from telecam.data.sqlite import SequenceStore
 from telecam.errors import DataError
 from telecam.lab.plan import Step, StudyPlan, make_plan
-from telecam.lab.questionnaires import TLX, condition_questionnaires
+from telecam.lab.questionnaires import TLX, condition_questionnaire
 from telecam.lab.store import StudyStore
 
 from .conftest import walk
@@ -30,7 +30,7 @@ def _answers(plan: StudyPlan, step: Step) -> dict[str, Any]:
         return {"age": 25}
     if step.kind == "ranking":
         return {"ranking": list(plan.order)}
-    (q,) = [q for q in condition_questionnaires(plan.design, str(step.condition)) if q.key == step.questionnaire]
+    q = condition_questionnaire(plan.design, str(step.condition), str(step.questionnaire))
     return {i.key: 1 + step.index % 7 for i in q.items}
 
 

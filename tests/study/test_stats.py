@@ -50,6 +50,7 @@ def test_paired_tests_are_scipy_with_bonferroni_and_statsmodels_power() -> None:
         assert got["dz"] == pytest.approx(dz, rel=1e-6)
         assert got["power"] == pytest.approx(TTestPower().power(abs(dz), 6, 0.05), abs=1e-4)
         assert got["mean_reference"] == pytest.approx(TABLE["auto"].mean())
+        assert got["other"] == other
     assert r["auto vs manual"]["power"] > r["auto vs random"]["power"]
     assert r["auto vs manual"]["n_for_power"] <= 6 < r["auto vs random"]["n_for_power"]
 

@@ -32,18 +32,17 @@ def register(subparsers: Any) -> None:
 
 
 def _report(args: argparse.Namespace) -> int:
-    from telecam.lab.report import analyze_study, prepare_out, write_study_report
+    from telecam.lab.analysis import analyze_study, load_study
+    from telecam.lab.report import prepare_out, write_study_report
     from telecam.lab.store import StudyStore
 
     out = prepare_out(args.out) if args.out is not None else None
     with StudyStore(args.db, readonly=True) as store:
-        result = analyze_study(store, args.design)
-        ids = {p["participant"] for p in result["progress"]}
-        trials, answers = store.trial_table(), store.answers_table()
+        data = load_study(store, args.design)
+    result = analyze_study(data)
     path = None
     if out is not None:
-        trials, answers = trials[trials["participant"].isin(ids)], answers[answers["participant"].isin(ids)]
-        path = write_study_report(result, out, trials=trials, answers=answers)
+        path = write_study_report(result, out, trials=data.trials, answers=data.answers)
     if args.json:
         print(json.dumps(result))
         return 0
@@ -68,8 +67,8 @@ def _print(result: dict[str, Any]) -> None:
             s = entry["summary"][c]
             cells.append("-" if s["mean"] is None else f"{s['mean']:.2f} ({s['sd'] or 0:.2f})")
         tests = ", ".join(
-            f"{name.split(' vs ')[1]} {'-' if r.get(entry['p_used']) is None else format(r[entry['p_used']], '.3g')}"
-            for name, r in entry["pairs"].items()
+            f"{r['other']} {'-' if r.get(entry['p_used']) is None else format(r[entry['p_used']], '.3g')}"
+            for r in entry["pairs"].values()
         )
         print(f"{entry['title']:<20} " + " ".join(f"{c:>14}" for c in cells) + f"   {tests}")
     for scale, a in result["questionnaires"]["alpha"].items():

@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from telecam.errors import ConfigError, DataError
+from telecam.training.config import TrainConfig
 
 __all__ = ["register"]
 
@@ -45,7 +46,9 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--demo-trials", type=int, default=12, help="manual demonstration trials per participant (default 12)"
     )
-    p.add_argument("--epochs", type=int, default=None, help="training epochs (default 40, the pipeline's)")
+    p.add_argument(
+        "--epochs", type=int, default=None, help=f"training epochs (default {TrainConfig.epochs}, telecam train's)"
+    )
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: the CPU count)")
     p.add_argument("--max-trial-s", type=float, default=180.0, help="a trial ends as failed after this (default 180)")
     p.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT})")
@@ -118,8 +121,8 @@ def _print(result: dict[str, Any]) -> None:
     for measure, tests in result["tests"].items():
         a = tests["anova"]
         pairs = ", ".join(
-            f"{name.split(' vs ')[1]} p={'-' if r['p_bonferroni'] is None else format(r['p_bonferroni'], '.3g')}"
-            for name, r in tests["pairs"].items()
+            f"{r['other']} p={'-' if r['p_bonferroni'] is None else format(r['p_bonferroni'], '.3g')}"
+            for r in tests["pairs"].values()
         )
         f = "-" if a["F"] is None else f"F={a['F']:.2f}, p={a['p']:.3g}"
         print(f"{measure}: RM-ANOVA {f}; {result['reference']} vs {pairs} (Bonferroni)")

@@ -1,6 +1,7 @@
 """The analysis of a study run with people (paper Sec. 4.2, 4.4), from its :class:`StudyStore`.
 
-:func:`analyze_study` returns one JSON-ready dict: the keys of
+:func:`load_study` reads one design's tables once (a :class:`StudyData`); :func:`analyze_study`
+returns, from it, one JSON-ready dict: the keys of
 :func:`telecam.study.analysis.analyze` on the stored trials (``modes``: Fig. 7; ``tests``: RM-ANOVA
 and Bonferroni-corrected paired t-tests of the reference condition; ``assist``: r_Auto, the G_A /
 G_M split, Tables 3 and 4) and
@@ -24,18 +25,21 @@ G_M split, Tables 3 and 4) and
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from telecam.errors import DataError
+from telecam.lab.plan import RANKED_DESIGNS
 from telecam.lab.questionnaires import (
     CONTROL,
     DEMOGRAPHICS,
     SCALE_TITLES,
     TLX,
     Item,
+    condition_questionnaire,
     condition_questionnaires,
     cronbach_alpha,
     scale_scores,
@@ -48,9 +52,12 @@ from telecam.study.stats import paired_tests, rm_anova
 
 __all__ = [
     "ANOVA_DESIGNS",
+    "GROUPED_DESIGNS",
     "INCLUSION_RULE",
     "UNCORRECTED_SCALES",
+    "StudyData",
     "analyze_study",
+    "load_study",
     "questionnaire_scores",
     "scored_items",
 ]
@@ -67,6 +74,9 @@ PARTICIPANT_MEASURES = ("pick_time", "place_time", "task_time")
 ANOVA_DESIGNS = ("study1",)
 """Designs analysed with the RM-ANOVA and the Bonferroni-corrected t-tests (Sec. 4.2); the others
 with paired t-tests alone (Sec. 4.4)."""
+GROUPED_DESIGNS = ("study2",)
+"""Designs whose questionnaires are also analysed within G_A and G_M (Sec. 4.4; Figs. 9, 10),
+the groups empty while no participant has assist trials."""
 UNCORRECTED_SCALES = ("goal_understanding",)
 """Scales whose Study 1 p values the paper reports without the Bonferroni factor (Sec. 4.2)."""
 
@@ -77,11 +87,18 @@ def questionnaire_scores(answers: pd.DataFrame, design: str) -> pd.DataFrame:
     rows: dict[tuple[str, str], dict[str, Any]] = {}
     part = answers[answers["questionnaire"].isin(["tlx", "control"])]
     for (pid, cond, key), group in part.groupby(["participant", "condition", "questionnaire"], sort=False):
-        (q,) = [q for q in condition_questionnaires(design, str(cond)) if q.key == key]
+        q = condition_questionnaire(design, str(cond), str(key))
         values = {str(k): int(v) for k, v in zip(group["item"], group["value"], strict=True)}
         entry = rows.setdefault((str(pid), str(cond)), {"participant": str(pid), "condition": str(cond)})
         entry.update(scale_scores(q, values))
     return pd.DataFrame(list(rows.values()), columns=None if rows else ["participant", "condition"])
+
+
+def _by_participant(frame: pd.DataFrame, column: str) -> dict[str, dict[str, float]]:
+    """``{participant: {condition: mean of column}}`` over the rows of ``frame`` (4 decimals;
+    conditions without a value left out)."""
+    table = frame.pivot_table(index="participant", columns="condition", values=column, aggfunc="mean")
+    return {str(p): {str(c): round(float(v), 4) for c, v in row.dropna().items()} for p, row in table.iterrows()}
 
 
 def _alpha_items(scale: str) -> tuple[str, tuple[Item, ...]]:
@@ -115,9 +132,7 @@ def _scale(
 ) -> dict[str, Any]:
     sub = wide[["participant", "condition", scale]].dropna()
     table = participant_means(sub, scale, conds)
-    scores = {p: {c: round(float(v), 4) for c, v in row.items()} for p, row in
-              sub.pivot_table(index="participant", columns="condition", values=scale).iterrows()}  # fmt: skip
-    scores = {str(p): {c: v for c, v in s.items() if np.isfinite(v)} for p, s in scores.items()}
+    scores = _by_participant(sub, scale)
     summary = condition_summary(sub, conds, (scale,))
     out: dict[str, Any] = {
         "title": SCALE_TITLES.get(scale, scale),
@@ -168,27 +183,47 @@ def _demographics(answers: pd.DataFrame) -> dict[str, Any]:
     return out
 
 
-def _progress(store: StudyStore, design: str, trials: pd.DataFrame, answers: pd.DataFrame) -> list[dict[str, Any]]:
-    table = store.progress_table()
+def _progress(data: StudyData) -> list[dict[str, Any]]:
+    trials, answers = data.trials, data.answers
     out = []
-    for row in table[table["design"] == design].to_dict("records"):
-        pid = row["participant"]
-        plan = store.plan(pid)
-        nxt = None if row["finished"] else plan.steps[row["progress"]]
+    for row in data.progress.to_dict("records"):
+        pid, kind, cond = row["participant"], row["next_kind"], row["next_condition"]
         out.append({
             "participant": pid, "order": row["order"], "progress": int(row["progress"]), "steps": int(row["steps"]),
-            "finished": bool(row["finished"]),
-            "next": None if nxt is None else nxt.kind + (f" ({nxt.condition})" if nxt.condition else ""),
+            "finished": bool(row["finished"]), "next": None if kind is None else kind + (f" ({cond})" if cond else ""),
             "trials": int((trials["participant"] == pid).sum()) if len(trials) else 0,
             "answered_steps": int(answers.loc[answers["participant"] == pid, "step"].nunique()) if len(answers) else 0,
         })  # fmt: skip
     return out
 
 
-def analyze_study(store: StudyStore, design: str | None = None) -> dict[str, Any]:
-    """The study's results (see the module docstring); ``design`` is needed only when the
-    database holds participants of both designs. A :class:`DataError` for a database with no
-    participants."""
+@dataclass(frozen=True, eq=False)
+class StudyData:
+    """One design's data as stored, read once (:func:`load_study`): its ``design``, ``source``
+    (the database), ``conditions`` (the design's, those in some participant's order),
+    ``progress`` (its rows of :meth:`StudyStore.progress_table`), ``trials`` and ``answers`` (its
+    participants' rows of :meth:`StudyStore.trial_table` and :meth:`StudyStore.answers_table`)."""
+
+    design: str
+    source: str
+    conditions: tuple[str, ...]
+    progress: pd.DataFrame
+    trials: pd.DataFrame
+    answers: pd.DataFrame
+
+    def __post_init__(self) -> None:
+        if not self.conditions:
+            raise DataError(f"no conditions of {self.design} in the participants' orders", where=self.source)
+        for name in ("progress", "trials", "answers"):
+            frame = getattr(self, name)
+            if not frame.empty and set(frame["participant"]) - set(self.progress["participant"]):
+                raise DataError(f"{name} of participants outside {self.design}", where=self.source)
+
+
+def load_study(store: StudyStore, design: str | None = None) -> StudyData:
+    """The data of ``design`` in ``store`` (each table read once); ``design`` is needed only
+    when the database holds participants of both designs. A :class:`DataError` for a database
+    with no participants, or none of ``design``."""
     from telecam.study.design import make_design
 
     table = store.progress_table()
@@ -201,25 +236,32 @@ def analyze_study(store: StudyStore, design: str | None = None) -> dict[str, Any
         design = designs[0]
     elif design not in designs:
         raise DataError(f"no {design} participants; the database holds {', '.join(designs)}", where=str(store.path))
-    ids = set(table.loc[table["design"] == design, "participant"])
-    present = {c for order in table.loc[table["design"] == design, "order"] for c in order}
-    conds = [c for c in make_design(design).modes if c in present]
-    trials = store.trial_table()
-    trials = trials[trials["participant"].isin(ids)].drop(columns=["session"], errors="ignore")
-    answers = store.answers_table()
-    answers = answers[answers["participant"].isin(ids)]
-    result: dict[str, Any] = {"design": design, "source": str(store.path), **analyze(trials, conditions=conds)}
-    progress = _progress(store, design, trials, answers)
+    progress = table[table["design"] == design].reset_index(drop=True)
+    ids = set(progress["participant"])
+    present = {c for order in progress["order"] for c in order}
+    conds = tuple(c for c in make_design(design).modes if c in present)
+    trials, answers = store.trial_table(), store.answers_table()
+    trials, answers = trials[trials["participant"].isin(ids)], answers[answers["participant"].isin(ids)]
+    return StudyData(design, str(store.path), conds, progress, trials, answers)
+
+
+def analyze_study(store: StudyStore | StudyData, design: str | None = None) -> dict[str, Any]:
+    """The study's results (see the module docstring), from the data :func:`load_study` reads
+    from ``store`` (``design`` as there), or from that data itself (``design`` then unused)."""
+    data = store if isinstance(store, StudyData) else load_study(store, design)
+    design, conds, trials, answers = data.design, list(data.conditions), data.trials, data.answers
+    result: dict[str, Any] = {"design": design, "source": data.source, **analyze(trials, conditions=conds)}
+    progress = _progress(data)
     result["participant_means"] = {
-        m: {str(p): {c: round(float(v), 4) for c, v in row.dropna().items()} for p, row in
-            trials.pivot_table(index="participant", columns="condition", values=m, aggfunc="mean").iterrows()}
-        for m in PARTICIPANT_MEASURES if m in trials.columns and pd.to_numeric(trials[m], errors="coerce").notna().any()
+        m: _by_participant(trials, m) for m in PARTICIPANT_MEASURES
+        if m in trials.columns and pd.to_numeric(trials[m], errors="coerce").notna().any()
     }  # fmt: skip
     result["progress"] = progress
     result["finished"] = sum(p["finished"] for p in progress)
     result["rule"] = INCLUSION_RULE
     ref = reference_condition(conds)
-    groups = {k: result["assist"][k] for k in ("G_A", "G_M")} if result.get("assist") else {}
+    assist = result.get("assist") or {}
+    groups = {k: assist.get(k, []) for k in ("G_A", "G_M")} if design in GROUPED_DESIGNS else {}
     wide, anova = questionnaire_scores(answers, design), design in ANOVA_DESIGNS
     scales = [s for q in condition_questionnaires(design, conds[0]) for s in q.scales]
     result["questionnaires"] = {
@@ -227,7 +269,7 @@ def analyze_study(store: StudyStore, design: str | None = None) -> dict[str, Any
         "scales": {s: _scale(wide, s, conds, ref, groups, anova) for s in scales if s in wide.columns},
         "alpha": {s: _alpha(answers, s) for s in ("tlx", *scales) if s == "tlx" or s in CONTROL.scales},
     }
-    if "ranking" in set(answers["questionnaire"]) or design == "study1":
+    if design in RANKED_DESIGNS:
         result["ranking"] = _ranking(answers, conds)
     result["demographics"] = _demographics(answers)
     return result

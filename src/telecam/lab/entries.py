@@ -16,7 +16,8 @@ from typing import Any
 from telecam.errors import DataError
 from telecam.lab.plan import Step, StudyPlan
 from telecam.lab.questionnaires import (
-    condition_questionnaires,
+    as_int,
+    condition_questionnaire,
     validate_answers,
     validate_demographics,
     validate_ranking,
@@ -33,7 +34,11 @@ TRIAL_MEASURES = (
 times in seconds (>= 0), ``iou``, ``r_auto``, ``mpai`` in [0, 1]; each may be null."""
 TRIAL_IDENTITY = ("participant", "condition", "task", "repeat", "trial")
 """Keys a trial may repeat from its step (they must agree with it)."""
-TRIAL_EXTRAS = tuple(c for c in TRIAL_COLUMNS if c not in (*TRIAL_MEASURES, *TRIAL_IDENTITY, "order"))
+_SIMULATED_ONLY = ("order", "session", "style")
+"""Columns of the simulated study's table that name its runs (the condition's position, demonstration or study
+session, the simulated participant's style): the store knows the order, and a station trial is a study trial of
+a person."""
+TRIAL_EXTRAS = tuple(c for c in TRIAL_COLUMNS if c not in (*TRIAL_MEASURES, *TRIAL_IDENTITY, *_SIMULATED_ONLY))
 """The other columns of the simulated study's table a station trial may carry (numbers, text, bools)."""
 ANSWER_KINDS = {"questionnaire": None, "demographics": "demographics", "ranking": "ranking"}
 """Step kinds that take answers, and the questionnaire key they are stored under (``None``: the step's)."""
@@ -114,7 +119,7 @@ def answer_entry(
         return validate_demographics(answers)
     if step.kind == "ranking":
         return ranking_items(plan.order, answers)
-    (q,) = [q for q in condition_questionnaires(plan.design, str(step.condition)) if q.key == step.questionnaire]
+    q = condition_questionnaire(plan.design, str(step.condition), str(step.questionnaire))
     return dict(validate_answers(q, answers))
 
 
@@ -139,11 +144,9 @@ def ranking_items(conditions: tuple[str, ...], answers: Mapping[str, object]) ->
                                 field=str(k))  # fmt: skip
         ranks: dict[str, int] = {}
         for k in keys:
-            v = answers.get(k)
-            if isinstance(v, str) and v.strip().isdigit():
-                v = int(v)
-            if isinstance(v, bool) or not isinstance(v, int):
-                raise DataError(f"must be a rank 1..{len(keys)}, got {v!r}", where="ranking", field=k)
+            v = as_int(answers.get(k))
+            if v is None:
+                raise DataError(f"must be a rank 1..{len(keys)}, got {answers.get(k)!r}", where="ranking", field=k)
             ranks[k] = v
         if sorted(ranks.values()) != list(range(1, len(keys) + 1)):
             raise DataError(f"ranks must be 1..{len(keys)}, each once, got {ranks}", where="ranking")

@@ -37,10 +37,13 @@ __all__ = [
     "LIKERT_MAX",
     "LIKERT_MIN",
     "SCALE_TITLES",
+    "SHORT_CONTROL_DESIGNS",
     "TLX",
     "Field",
     "Item",
     "Questionnaire",
+    "as_int",
+    "condition_questionnaire",
     "condition_questionnaires",
     "cronbach_alpha",
     "questionnaire",
@@ -117,6 +120,10 @@ DEMOGRAPHICS = (
 )  # fmt: skip
 """The demographic survey (the paper reports age, gender, robotics background, earlier studies)."""
 
+SHORT_CONTROL_DESIGNS = ("study2",)
+"""Designs whose control questionnaire leaves the goal-understanding items out (Study 2: "for a
+fair comparison", Sec. 4.3)."""
+
 _QUESTIONNAIRES = {q.key: q for q in (TLX, CONTROL)}
 _CONTROL_WITHOUT_GOAL = replace(CONTROL, items=tuple(i for i in CONTROL.items if i.scale != "goal_understanding"))
 
@@ -134,7 +141,7 @@ def questionnaire(key: str) -> Questionnaire:
 
 def condition_questionnaires(design: str, condition: str) -> tuple[Questionnaire, ...]:
     """What a participant answers after ``condition`` in ``design``: TLX and CONTROL; in
-    ``study2`` CONTROL without the goal-understanding items (left out "for a fair comparison").
+    :data:`SHORT_CONTROL_DESIGNS` CONTROL without the goal-understanding items.
 
     >>> [(q.key, len(q.items)) for q in condition_questionnaires("study2", "assist")]
     [('tlx', 6), ('control', 9)]
@@ -146,11 +153,28 @@ def condition_questionnaires(design: str, condition: str) -> tuple[Questionnaire
         raise UnknownChoiceError("study design", design, DESIGNS)
     if condition not in STUDY_MODES:
         raise UnknownChoiceError("condition", condition, STUDY_MODES)
-    return (TLX, _CONTROL_WITHOUT_GOAL) if design == "study2" else (TLX, CONTROL)
+    return (TLX, _CONTROL_WITHOUT_GOAL) if design in SHORT_CONTROL_DESIGNS else (TLX, CONTROL)
 
 
-def _as_int(value: object) -> int | None:
-    """``value`` as an int (ints, integral floats and digit strings as a form sends them), else None."""
+def condition_questionnaire(design: str, condition: str, key: str) -> Questionnaire:
+    """The questionnaire ``key`` (``"tlx"``, ``"control"``) as answered after ``condition`` in
+    ``design`` (:func:`condition_questionnaires`); an :class:`UnknownChoiceError` for another key.
+
+    >>> len(condition_questionnaire("study2", "manual", "control").items)
+    9
+    """
+    chosen = {q.key: q for q in condition_questionnaires(design, condition)}
+    if key not in chosen:
+        raise UnknownChoiceError(f"questionnaire of {design}", key, chosen)
+    return chosen[key]
+
+
+def as_int(value: object) -> int | None:
+    """``value`` as an int (ints, integral floats and digit strings as a form sends them), else None.
+
+    >>> as_int(" 3 "), as_int(2.0), as_int(True), as_int("2.5")
+    (3, 2, None, None)
+    """
     if isinstance(value, bool):
         return None
     if isinstance(value, (int, np.integer)):
@@ -163,7 +187,7 @@ def _as_int(value: object) -> int | None:
 
 
 def _likert(value: object, where: str, key: str) -> int:
-    v = _as_int(value)
+    v = as_int(value)
     if v is None or not LIKERT_MIN <= v <= LIKERT_MAX:
         raise DataError(f"answer must be an integer {LIKERT_MIN}..{LIKERT_MAX}, got {value!r}", where=where, field=key)
     return v
@@ -213,7 +237,7 @@ def validate_demographics(answers: Mapping[str, object]) -> dict[str, object]:
                 raise DataError("required, not answered", where=where, field=f.key)
             continue
         if f.kind == "int":
-            v = _as_int(value)
+            v = as_int(value)
             lo, hi = f.lo if f.lo is not None else -(2**31), f.hi if f.hi is not None else 2**31
             if v is None or not lo <= v <= hi:
                 raise DataError(f"must be an integer {f.lo}..{f.hi}, got {value!r}", where=where, field=f.key)

@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from telecam.errors import DataError
-from telecam.lab.analysis import analyze_study
+from telecam.lab.analysis import GROUPED_DESIGNS, analyze_study
 from telecam.lab.questionnaires import CONTROL, LIKERT_MAX, LIKERT_MIN, SCALE_TITLES, TLX
 from telecam.study.plots import NAMES, plot_boxes, plot_fig7, plot_fig11, plot_ranking, stars
 from telecam.study.report import html_image, html_table, render_report
@@ -70,31 +70,31 @@ def _panels(
         panels[title] = {g: {c: _values(entry["scores"], c, ids) for c in conds} for g, ids in groups.items()}
         for g in groups:
             pairs = entry["pairs"] if g in ("", "All") else entry.get("groups", {}).get(g, {}).get("pairs", {})
-            for name, r in pairs.items():
-                marks[(title, g, name.split(" vs ")[1])] = stars(r.get(entry["p_used"]))
+            for r in pairs.values():
+                marks[(title, g, r["other"])] = stars(r.get(entry["p_used"]))
     return panels, marks
 
 
 def _figures(result: Mapping[str, Any], out: Path, trials: pd.DataFrame | None) -> list[Path]:
     files: list[Path] = []
     q = result["questionnaires"]
-    two = len(result["conditions"]) == 2 and bool(result.get("assist"))
+    grouped = result["design"] in GROUPED_DESIGNS
+    assist = result.get("assist") or {}
     groups: dict[str, Any] = {"": None}
-    if two:
-        groups = {"All": None, "G_A": set(result["assist"]["G_A"]), "G_M": set(result["assist"]["G_M"])}
-    names = ("fig9", "fig10a") if two else ("fig6_tlx", "fig6_control")
-    for name, questionnaire, what in zip(names, (TLX, CONTROL), ("Perceived task load (higher = more load)",
-                                         "Perceived control experience (higher = better)"), strict=True):  # fmt: skip
+    if grouped:
+        groups = {"All": None, "G_A": set(assist.get("G_A", ())), "G_M": set(assist.get("G_M", ()))}
+    names = ("fig9", "fig10a") if grouped else ("fig6_tlx", "fig6_control")
+    for name, questionnaire in zip(names, (TLX, CONTROL), strict=True):
         scales = [s for s in questionnaire.scales if s in q["scales"]]
         if scales:
             panels, marks = _panels(result, scales, groups)
             path = out / f"{name}.png"
-            files.append(plot_boxes(panels, path, title=what, marks=marks, ylim=_LIKERT_YLIM, columns=6))
+            files.append(plot_boxes(panels, path, title=questionnaire.title, marks=marks, ylim=_LIKERT_YLIM, columns=6))
     means = result.get("participant_means", {})
-    if two and means:
+    if grouped and means:
         panels = {label: {g: {c: _values(means[m], c, ids) for c in result["conditions"]} for g, ids in groups.items()}
                   for m, label in _TIMES.items() if m in means}  # fmt: skip
-        table3 = result["assist"].get("table3", {})
+        table3 = assist.get("table3", {})
         marks = {(label, g, "manual"): stars(table3.get(g, {}).get(m, {}).get("p")) for m, label in _TIMES.items()
                  for g in groups}  # fmt: skip
         title = "Task performance per group (participant means; stars: Table 3's paired t-tests)"

@@ -25,7 +25,7 @@ __all__ = ["ANSWER_COLUMNS", "PROGRESS_COLUMNS", "answers_table", "progress_tabl
 ANSWER_COLUMNS = ("participant", "step", "questionnaire", "condition", "item", "value", "answered_at")
 """The columns of :func:`answers_table`."""
 PROGRESS_COLUMNS = ("participant", "design", "number", "order", "progress", "steps", "finished", "next_kind",
-                    "started_at")  # fmt: skip
+                    "next_condition", "started_at")  # fmt: skip
 """The columns of :func:`progress_table`."""
 _TRIAL_HEAD = ("participant", "step", "condition", "order", "task", "repeat", "trial", *TRIAL_MEASURES)
 
@@ -70,8 +70,9 @@ def answers_table(conn: sqlite3.Connection, completed_only: bool = True) -> pd.D
 def progress_table(conn: sqlite3.Connection) -> pd.DataFrame:
     """One row per participant, in the order they began (:data:`PROGRESS_COLUMNS`): ``order``
     the conditions in the participant's order, ``progress`` the next step's index, ``steps`` the
-    plan's length, ``finished`` (progress reached the ``done`` step), ``next_kind`` (``None`` when
-    finished), ``started_at`` (Unix seconds)."""
+    plan's length, ``finished`` (progress reached the ``done`` step), ``next_kind`` and
+    ``next_condition`` (the next step's kind and condition; ``None`` when finished, the condition
+    also for a step without one), ``started_at`` (Unix seconds)."""
     import pandas as pd
 
     rows = conn.execute(
@@ -83,9 +84,12 @@ def progress_table(conn: sqlite3.Connection) -> pd.DataFrame:
     for participant, design, number, plan_json, started, progress in rows:
         plan = StudyPlan.from_dict(json.loads(plan_json))
         done = progress >= plan.done_index
-        following = None if done else plan.steps[progress].kind
-        values = (participant, design, number, list(plan.order), progress, len(plan.steps), done, following, started)
+        following = None if done else plan.steps[progress]
+        kind, condition = (None, None) if following is None else (following.kind, following.condition)
+        values = (participant, design, number, list(plan.order), progress, len(plan.steps), done, kind, condition,
+                  started)  # fmt: skip
         out.append(dict(zip(PROGRESS_COLUMNS, values, strict=True)))
     frame = pd.DataFrame(out, columns=list(PROGRESS_COLUMNS))
-    frame["next_kind"] = pd.Series([r["next_kind"] for r in out], index=frame.index, dtype=object)  # None, not NaN
+    for col in ("next_kind", "next_condition"):  # None, not NaN
+        frame[col] = pd.Series([r[col] for r in out], index=frame.index, dtype=object)
     return frame

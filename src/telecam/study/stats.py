@@ -100,12 +100,15 @@ def paired_tests(
     table: pd.DataFrame, reference: str, others: Sequence[str] | None = None, *, alpha: float = ALPHA
 ) -> dict[str, dict[str, Any]]:
     """Paired t-tests of ``reference`` against each of ``others`` (default: every other column),
-    keyed ``"<reference> vs <other>"``; p values Bonferroni-corrected over the tests.
+    keyed ``"<reference> vs <other>"``, each entry naming its ``other`` condition; p values
+    Bonferroni-corrected over the tests.
 
     >>> t = pd.DataFrame({"auto": [1.0, 2.0, 3.0, 4.0], "manual": [2.0, 2.5, 4.5, 5.0]})
     >>> r = paired_tests(t, "auto")["auto vs manual"]
     >>> bool(np.isclose(r["p"], stats.ttest_rel(t["auto"], t["manual"]).pvalue)), r["p_bonferroni"] == r["p"]
     (True, True)
+    >>> r["other"]
+    'manual'
     """
     rest = [c for c in (others if others is not None else table.columns) if c != reference]
     results: dict[str, dict[str, Any]] = {}
@@ -114,7 +117,7 @@ def paired_tests(
         a, b = table[reference].to_numpy(float), table[other].to_numpy(float)
         diff = a - b
         n = len(diff)
-        entry: dict[str, Any] = {"n": n, "mean_reference": _num(a.mean()) if n else None}
+        entry: dict[str, Any] = {"other": str(other), "n": n, "mean_reference": _num(a.mean()) if n else None}
         entry["mean_other"] = _num(b.mean()) if n else None
         sd = float(diff.std(ddof=1)) if n > 1 else 0.0
         if n < 2 or sd == 0.0:
