@@ -52,11 +52,48 @@ def test_evaluate_json_and_table(model: Path, data: Path, capsys: pytest.Capture
     assert "Contrastive-2s" in capsys.readouterr().out
 
 
-def test_cv_reports_all_three_variants(data: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_cv_reports_the_three_variants_and_the_papers_inputs(data: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["cv", "--data", str(data), "--folds", "2", *FAST, "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
-    assert set(result) == {"regression", "contrastive-0s", "contrastive-2s"}
-    assert all(r["n"] > 0 for r in result.values())
+    assert set(result) == {"regression", "contrastive-0s", "contrastive-2s", "paper"}
+    assert all(r["n"] > 0 and 1 <= r["best_epoch_mean"] <= 2 for r in result.values())
+
+
+def test_train_records_the_selection_and_the_precision(model: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from telecam.model.precision import cpu_capability, resolve_precision
+
+    info = json.loads((model / "config.json").read_text())["info"]
+    training = info["training"]
+    assert training["precision"] == resolve_precision("auto", training=True)
+    assert 1 <= training["best_epoch"] <= training["epochs_run"] <= 2
+    assert [r["epoch"] for r in training["curve"]] == list(range(1, training["epochs_run"] + 1))
+    assert training["validation_sequences"] > 0 and info["cpu"] == cpu_capability().summary()
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["train", "--precision", "int8"], "argument --precision: invalid choice: 'int8'"),
+        (["predict", "--precision", "fp16"], "argument --precision: invalid choice: 'fp16'"),
+        (["cv", "--ablate", "colour"], "argument --ablate: invalid choice: 'colour'"),
+    ],
+)
+def test_bad_precision_and_inputs_are_one_line_errors(
+    data: Path, argv: list[str], message: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    extra = ["--data", str(data)] + (
+        ["--out", "x"] if argv[0] == "train" else ["--model", "m"] if argv[0] == "predict" else []
+    )
+    with pytest.raises(SystemExit) as e:
+        main([*argv, *extra])
+    assert e.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_predict_in_int8_and_full_search(model: Path, data: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    for argv in (["--precision", "int8"], ["--search", "full"]):
+        assert main(["predict", "--model", str(model), "--data", str(data), *argv]) == 0
+        rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+        assert len(rows) == 60 and len(rows[0]["views"]) == 1
 
 
 def test_cv_table_shows_the_operators_ceiling(data: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -120,3 +157,17 @@ def test_usage_errors_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
     assert "invalid choice" in capsys.readouterr().err
     assert main(["evaluate", "--model", "/nonexistent", "--data", "x.jsonl"]) == 2
     assert "not a telecam checkpoint" in capsys.readouterr().err
+
+
+def test_bench_predict_names_the_machine_and_the_search(model: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from telecam.model.precision import describe
+
+    assert main(["bench", "predict", "--repeats", "20", "--model", str(model), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["machine"] == describe("auto")
+    p = out["predict"]
+    assert p["search"] == "coarse" and p["scored_mean"] < p["candidates"] and p["p50_ms"] > 0
+    assert p["agreement"]["states"] == 200 and 0 <= p["agreement"]["same_top1"] <= 100
+    assert main(["bench", "predict", "--repeats", "20", "--search", "full", "--precision", "fp32"]) == 0
+    text = capsys.readouterr().out
+    assert "fp32, full search scoring 269 of 269" in text and "100.0 % of 200 states" in text

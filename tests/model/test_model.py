@@ -74,7 +74,7 @@ def test_offset_and_heading_directions_are_weighed_by_their_size(make_sequence, 
     # the candidate cosines are weighed alike: a view along +x (the offset) and one along +y (the motion)
     views = np.array([[np.sin(1.0), 0.0, np.cos(1.0)], [0.0, np.sin(1.0), np.cos(1.0)]])
     c = encode_candidates(enc, views)
-    assert c[0, 4] == pytest.approx(weight, abs=1e-5) and c[1, 5] == pytest.approx(heading_weight, abs=1e-5)
+    assert c[0, 4] == pytest.approx(weight, abs=1e-5) and c[1, 7] == pytest.approx(heading_weight, abs=1e-5)
 
 
 @pytest.mark.parametrize("size_m", [0.003, 0.012, 0.05])
@@ -128,7 +128,7 @@ def test_checkpoint_errors(tmp_path: Path) -> None:
 def test_predictor_ranks_feasible_views(make_sequence, variant: str) -> None:
     cfg = ModelConfig(variant=variant, hidden=(32, 32, 32))
     torch.manual_seed(1)
-    pred = ViewpointPredictor(build_network(cfg), cfg, bf16=False)
+    pred = ViewpointPredictor(build_network(cfg), cfg, precision="fp32", search="full")
     assert isinstance(pred, Predictor)
     state = ManipulationState.of(make_sequence())
     views = pred.predict(state, top_k=5)
@@ -139,7 +139,7 @@ def test_predictor_ranks_feasible_views(make_sequence, variant: str) -> None:
         assert bool(cfg.region.contains(v.view.theta, v.view.phi))
         assert np.linalg.norm(v.position - state.target.position) == pytest.approx(0.6)
     # bfloat16 (the fast path) ranks like float32 on the same network
-    p16 = ViewpointPredictor(pred.network, cfg, bf16=True)
+    p16 = ViewpointPredictor(pred.network, cfg, precision="bf16")
     z16, z32 = p16.logits(state), pred.logits(state)
     assert np.corrcoef(z16, z32)[0, 1] > 0.99
     assert p16.predict(state, 1)[0].view in [v.view for v in views]
@@ -151,7 +151,7 @@ def test_the_predictors_fast_path_equals_the_network(make_sequence, variant: str
     cfg = ModelConfig(variant=variant, hidden=(32, 32, 32))
     torch.manual_seed(2)
     net = build_network(cfg).eval()
-    pred = ViewpointPredictor(net, cfg, bf16=False)
+    pred = ViewpointPredictor(net, cfg, precision="fp32")
     state = ManipulationState.of(make_sequence())
     enc = encode_state(state, cfg.history_s, cfg.history_steps)
     cand = torch.from_numpy(encode_candidates(enc, pred.candidates.directions))[None]
@@ -194,3 +194,38 @@ def test_checkpoint_of_another_feature_layout_is_refused(tmp_path: Path) -> None
     (tmp_path / "config.json").write_text(json.dumps(doc))
     with pytest.raises(ConfigError, match="input features v1"):
         load_checkpoint(tmp_path)
+
+
+@pytest.fixture(scope="module")
+def trained() -> tuple[ViewpointPredictor, list[ManipulationState]]:
+    from telecam.operators import generate
+    from telecam.training.config import TrainConfig
+    from telecam.training.dataset import TrainingSet
+    from telecam.training.loop import train_network
+
+    cfg = ModelConfig(hidden=(64, 64, 64), motion_hidden=32, motion_dim=16)
+    seqs = generate(120, seed=4)
+    net = train_network(TrainingSet.build(seqs, cfg), cfg, TrainConfig(epochs=4, progress=False))
+    return ViewpointPredictor(net, cfg, precision="fp32", search="full"), [ManipulationState.of(s) for s in seqs]
+
+
+def test_the_coarse_search_finds_the_full_scans_view(trained) -> None:
+    full, states = trained
+    coarse = ViewpointPredictor(full.network, full.config, precision="fp32", search="coarse")
+    same = [coarse.best(s)[0][0] == full.best(s)[0][0] for s in states]
+    assert np.mean(same) >= 0.97
+    assert all(coarse.best(s)[2] < 0.4 * len(coarse.candidates) for s in states[:5])
+    top = coarse.predict(states[0], top_k=5)
+    assert len(top) == 5 and [v.score for v in top] == sorted((v.score for v in top), reverse=True)
+
+
+def test_int8_ranks_like_float32(trained) -> None:
+    from telecam.model.precision import cpu_capability
+
+    if not cpu_capability().int8:
+        pytest.skip("no dynamically quantised linear layers in this PyTorch")
+    full, states = trained
+    q = ViewpointPredictor(full.network, full.config, precision="int8", search="full")
+    assert q.precision == "int8" and not q.packed
+    for s in states[:10]:
+        assert np.corrcoef(q.logits(s), full.logits(s))[0, 1] > 0.99

@@ -26,9 +26,29 @@ def test_packed_stack_matches_the_float32_layers(dtype: torch.dtype) -> None:
     assert float((got - want).abs().max()) <= tol * float(want.abs().max())
 
 
-@pytest.mark.skipif(not torch.backends.mkldnn.is_available(), reason="PyTorch built without oneDNN")
-def test_packed_operators_are_used_where_onednn_is() -> None:
-    assert PackedMLP(_stack(), batch=16).packed
+def _fused_works(layer: nn.Linear, batch: int, dtype: torch.dtype) -> bool:
+    """Whether oneDNN's pre-packed fused linear runs here and reproduces the plain layer."""
+    w = layer.weight.detach().to(dtype)
+    b = layer.bias.detach().to(dtype)
+    x = torch.randn(batch, w.shape[1], generator=torch.Generator().manual_seed(3)).to(dtype)
+    try:
+        with torch.inference_mode():
+            got = torch.ops.mkldnn._linear_pointwise(
+                x, torch.ops.mkldnn._reorder_linear_weight(w, batch), b, "none", [], ""
+            )
+    except (RuntimeError, AttributeError):
+        return False
+    want = nn.functional.linear(x.float(), w.float(), b.float())
+    return float((got.float() - want).abs().max()) <= 0.05 * float(want.abs().max())
+
+
+@pytest.mark.parametrize("dtype", [torch.float32, torch.bfloat16])
+def test_the_fused_path_is_used_exactly_where_it_works(dtype: torch.dtype) -> None:
+    """On every CPU: the packed operators run where they work here (AMX, AVX-512 or AVX2 alike),
+    and the plain layers where they do not; either way the outputs are the plain layers' (above)."""
+    net = _stack()
+    mlp = PackedMLP(net, batch=16, dtype=dtype)
+    assert mlp.layers[0].packed == _fused_works(net[0], 16, dtype)
 
 
 def test_falls_back_to_the_eager_layers(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -81,6 +101,6 @@ def test_the_folded_state_share_equals_the_networks(variant: str) -> None:
 
     torch.manual_seed(3)
     net = ViewpointScorer(ModelConfig(variant=variant))
-    state, motion = torch.randn(5, 17), torch.randn(5, 80)
+    state, motion = torch.randn(5, net.state_dim), torch.randn(5, 80)
     with torch.inference_mode():
         assert torch.allclose(StateShare(net)(state, motion), net.state_features(state, motion), atol=1e-5)

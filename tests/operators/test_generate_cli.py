@@ -30,7 +30,21 @@ def test_parallel_parts_write_the_same_file(tmp_path, monkeypatch):
 def test_list_styles(capsys):
     assert main(["generate", "--list-styles"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
-    assert [line.split()[0] for line in lines] == list(STYLES)
+    from telecam.operators.frozen import FAMILIES
+
+    assert [line.split()[0].rstrip(":") for line in lines] == [*STYLES, *FAMILIES]
+    assert all("(frozen)" in line for line in lines[len(STYLES) :])
+
+
+def test_generates_a_frozen_family(tmp_path, capsys):
+    from telecam.data import read_sequences
+    from telecam.operators.frozen import generate as frozen
+
+    out = tmp_path / "f.jsonl"
+    assert main(["generate", "--n", "5", "--seed", "3", "--style", "economy", "--out", str(out), "--jobs", "1"]) == 0
+    assert "frozen family 'economy'" in capsys.readouterr().out
+    got = read_sequences(out).sequences
+    assert [s.id for s in got] == [s.id for s in frozen("economy", 5, seed=3)]
 
 
 @pytest.mark.parametrize(

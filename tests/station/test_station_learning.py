@@ -67,7 +67,18 @@ def test_default_model_is_made_by_the_printed_commands_once(tmp_path) -> None:
     made = ensure_default_model(folder, recipe={"n": 8}, say=said.append, extra_train_args=("--epochs", "1"))
     assert made == folder and (folder / RECIPE_FILE).is_file()
     assert reproduce_command(folder, {"n": 8}) in said[1]
+    assert "precision auto ->" in said[0]
+    assert any(line.strip().startswith("epoch 1/1: ") and "s left" in line for line in said)  # the progress
+    assert said[-1].strip().startswith("done in ")
     assert len(read_sequences(folder / "demonstrations.jsonl").sequences) == 8
+    # the library calls make what the printed commands make, to the bit
+    cli = tmp_path / "cli"
+    for argv in recipe_commands(cli, {"n": 8}):
+        assert main([*argv, "--epochs", "1", "--quiet"] if argv[0] == "train" else argv) == 0
+    from safetensors.torch import load_file
+
+    want, got = load_file(str(cli / "model.safetensors")), load_file(str(folder / "model.safetensors"))
+    assert want.keys() == got.keys() and all(bool((want[k] == got[k]).all()) for k in want)
     predictor, version = load_predictor(folder)
     assert version == 0 and predictor.config.variant  # type: ignore[attr-defined] == "contrastive-2s"
     stamp = (folder / "model.safetensors").stat().st_mtime_ns

@@ -71,6 +71,31 @@ def test_candidate_sampling_is_unbiased() -> None:
     assert np.mean(estimates) == pytest.approx(float(values.sum()), rel=0.02)
 
 
+@pytest.mark.parametrize("n_seen", [0, 5, 40, 64, 100, 120])
+def test_sampling_is_stratified_and_unbiased_however_many_are_seen(n_seen: int) -> None:
+    """More seen candidates than samples (up to 121 in the simulated operators' data): the unseen
+    ones still get their share, and the weighted sum still estimates the full one."""
+    from telecam.training.loss import UNSEEN_SHARE
+
+    n, m = 128, 64
+    seen = torch.zeros(2, n, dtype=torch.bool)
+    seen[0, :n_seen] = True
+    seen[1, n - n_seen :] = True
+    values = torch.rand(2, n, generator=torch.Generator().manual_seed(1))
+    gen = torch.Generator().manual_seed(0)
+    est = []
+    for _ in range(2000):
+        idx, prob = sample_candidates(seen, m, gen)
+        picked = seen.gather(1, idx)
+        assert all(len(set(row.tolist())) == m for row in idx)
+        unseen = (~picked).sum(1)
+        assert torch.all(unseen >= min(n - n_seen, int(np.ceil(UNSEEN_SHARE * m))))
+        assert torch.all(picked.sum(1) == min(n_seen, m - unseen[0]))
+        est.append((values.gather(1, idx) / prob).sum(1))
+    mean = torch.stack(est).mean(0)
+    assert mean.numpy() == pytest.approx(values.sum(1).numpy(), rel=0.02)
+
+
 def test_sampling_takes_all_when_few_candidates() -> None:
     idx, prob = sample_candidates(torch.zeros(2, 4, dtype=torch.bool), 10, torch.Generator())
     assert idx.shape == (2, 4) and torch.all(prob == 1)

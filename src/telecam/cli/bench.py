@@ -5,6 +5,10 @@ from __future__ import annotations
 import argparse
 import json
 
+from telecam.model.precision import PRECISIONS
+
+SEARCHES = ("coarse", "full")
+
 __all__ = ["register"]
 
 TOPICS = ("predict", "cv")
@@ -21,6 +25,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--repeats", type=int, default=2000, help="predictions to time")
     p.add_argument("--style", default="steady", help="simulated operator style of the data")
     p.add_argument("--threads", type=int, metavar="N", help="torch threads (default: torch's, one per core)")
+    p.add_argument(
+        "--precision",
+        choices=PRECISIONS,
+        default="auto",
+        help="prediction precision (auto: bf16 where native, else fp32); cv trains in auto or fp32/bf16",
+    )
+    p.add_argument("--search", choices=SEARCHES, default="coarse", help="prediction search (default coarse)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_bench)
 
@@ -39,23 +50,42 @@ def cmd_bench(args: argparse.Namespace) -> int:
         if not 1 <= args.threads <= 256:
             raise ConfigError(f"--threads must be in [1, 256], got {args.threads}")
         torch.set_num_threads(args.threads)
-    out = {}
+    from telecam.model.config import ModelConfig
+    from telecam.model.network import build_network
+    from telecam.model.precision import describe
+    from telecam.training.bench import search_agreement
+
+    out: dict = {"machine": describe(args.precision)}
     if "predict" in args.topics:
         states = [ManipulationState.of(s) for s in generate(200, seed=123, style=args.style)]
-        predictor = ViewpointPredictor.load(args.model) if args.model else None
+        if args.model:
+            predictor = ViewpointPredictor.load(args.model, precision=args.precision, search=args.search)
+        else:
+            torch.manual_seed(0)
+            cfg = ModelConfig()
+            predictor = ViewpointPredictor(build_network(cfg), cfg, precision=args.precision, search=args.search)
         out["predict"] = bench_predict(states, predictor, repeats=args.repeats)
+        out["predict"]["agreement"] = search_agreement(predictor, states)
     if "cv" in args.topics:
-        out["cv"] = bench_cv(generate(args.sequences, seed=0, style=args.style))
+        train_precision = args.precision if args.precision != "int8" else "auto"
+        out["cv"] = bench_cv(generate(args.sequences, seed=0, style=args.style), precision=train_precision)
     if args.json:
         print(json.dumps(out))
         return 0
+    print(out["machine"])
     if "predict" in out:
-        p = out["predict"]
-        print(f"predict: p50 {p['p50_ms']:.3f} ms, p99 {p['p99_ms']:.3f} ms, mean {p['mean_ms']:.3f} ms "
-              f"({p['candidates']} feasible of {p['n_sphere']} candidates, symmetry {p['symmetry']}, "
-              f"{p['threads']} threads, {p['repeats']} predictions)")  # fmt: skip
+        p, a = out["predict"], out["predict"]["agreement"]
+        print(
+            f"predict: p50 {p['p50_ms']:.3f} ms, p99 {p['p99_ms']:.3f} ms, mean {p['mean_ms']:.3f} ms "
+            f"({p['precision']}, {p['search']} search scoring {p['scored_mean']:.0f} of {p['candidates']} "
+            f"feasible candidates; symmetry {p['symmetry']}, {p['threads']} threads, {p['repeats']} predictions)"
+        )
+        print(f"  the same best view as a float32 full scan: {a['same_top1']:.1f} % of {a['states']} states "
+              f"(angle to it: mean {a['mean_deg']:.2f}, max {a['max_deg']:.1f} deg)"
+              f"{'' if args.model else ' (an untrained network: pass --model for a trained one)'}")  # fmt: skip
     if "cv" in out:
         c = out["cv"]
-        print(f"cv: {c['seconds']:.1f} s for {c['sequences']} sequences, {c['folds']} folds, 3 variants")
+        print(f"cv: {c['seconds']:.1f} s for {c['sequences']} sequences, {c['folds']} folds, 3 variants "
+              f"(trained in {c['precision']})")  # fmt: skip
         print(format_table(c["results"]))
     return 0

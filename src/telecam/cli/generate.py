@@ -35,7 +35,8 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--n", type=int, default=None, help="how many sequences")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    p.add_argument("--style", default="steady", help="operator style (see --list-styles; default steady)")
+    p.add_argument("--style", default="steady",
+                   help="operator: a style or a frozen family (see --list-styles; default steady)")  # fmt: skip
     p.add_argument("--out", default=None, help="output file, FILE.jsonl")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: the CPU count, at most 4)")
     p.add_argument(
@@ -43,25 +44,25 @@ def register(subparsers: Any) -> None:
         action="store_true",
         help="also print the ceilings (oracle with and without the history) and the stay-put baseline",
     )
-    p.add_argument("--list-styles", action="store_true", help="list the operator styles and exit")
+    p.add_argument("--list-styles", action="store_true", help="list the operators (styles, frozen families) and exit")
     p.set_defaults(func=run)
 
 
 def _part(job: tuple[int, int, int, str, str]) -> int:
     """Write records ``start .. stop - 1`` to ``path`` (in a worker process); returns how many."""
-    from telecam.operators import iter_generate
+    from telecam.operators.catalogue import iter_operator
 
     start, stop, seed, style, path = job
-    return write_sequences(path, iter_generate(stop, seed, style, start=start))
+    return write_sequences(path, iter_operator(style, stop, seed, start=start))
 
 
 def _write(out: str, n: int, seed: int, style: str, jobs: int) -> int:
     """Write the ``n`` records to ``out``: in this process, or in parts by ``jobs`` workers
     (each part written with :func:`write_sequences`, then joined in order)."""
-    from telecam.operators import iter_generate
+    from telecam.operators.catalogue import iter_operator
 
     if jobs <= 1 or n <= PART:
-        return write_sequences(out, iter_generate(n, seed, style))
+        return write_sequences(out, iter_operator(style, n, seed))
     target = Path(out)
     target.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=target.parent, prefix=f".{target.name}.") as tmp:
@@ -79,11 +80,11 @@ def _write(out: str, n: int, seed: int, style: str, jobs: int) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``telecam generate`` with parsed ``args``; returns the exit code."""
-    from telecam.operators import STYLES, get_style
+    from telecam.operators.catalogue import is_frozen, summaries
 
     if args.list_styles:
-        for s in STYLES.values():
-            print(s.summary())
+        for line in summaries():
+            print(line)
         return 0
     if args.n is None or args.out is None:
         raise ConfigError("--n and --out are required (or --list-styles)")
@@ -94,34 +95,31 @@ def run(args: argparse.Namespace) -> int:
     jobs = args.jobs if args.jobs is not None else min(4, os.cpu_count() or 1)
     if jobs < 1:
         raise ConfigError(f"--jobs must be >= 1, got {jobs}")
-    style = get_style(args.style)
-    if style.name not in STYLES:  # pragma: no cover - a name always gives a shipped style
-        raise ConfigError(f"--style {args.style!r} is not a shipped style")
+    kind = "frozen family" if is_frozen(args.style) else "style"
     start = time.perf_counter()
-    written = _write(args.out, args.n, args.seed, style.name, jobs)
+    written = _write(args.out, args.n, args.seed, args.style, jobs)
     seconds = time.perf_counter() - start
     rate = written / seconds if seconds > 0 else float("inf")
-    what = f"{written} sequences of style {style.name!r} (seed {args.seed})"
+    what = f"{written} sequences of {kind} {args.style!r} (seed {args.seed})"
     print(f"wrote {what} to {args.out} in {seconds:.2f} s ({rate:.0f}/s)")
     if args.report:
-        _report(args.out)
+        _report(args.out, frozen=kind == "frozen family")
     return 0
 
 
-def _report(path: str) -> None:
+def _report(path: str, frozen: bool = False) -> None:
     from telecam.data.jsonl import read_sequences
     from telecam.operators import blind_ceiling, ceiling, current_view_errors, error_summary, mean_view, view_errors
 
     seqs = read_sequences(path).sequences
-    rows = {
-        "oracle (knows the rule, sees the history)": ceiling(seqs),
-        "oracle without the history (pose only)": blind_ceiling(seqs),
-        "mean of the modes (a regressor that knew the rule)": error_summary(view_errors(seqs, mean_view)),
-        "stay at v_cur": error_summary(current_view_errors(seqs)),
-    }
+    rows = {"oracle (knows the rule, sees the history)": ceiling(seqs)}
+    if not frozen:  # the pose-only oracle knows the styles' phases; a frozen family keeps its rule to itself
+        rows["oracle without the history (pose only)"] = blind_ceiling(seqs)
+    rows["mean of the modes (a regressor that knew the rule)"] = error_summary(view_errors(seqs, mean_view))
+    rows["stay at v_cur"] = error_summary(current_view_errors(seqs))
     head = " ".join(f"{'<=' + str(t):>6}" for t in (10, 20, 30))
-    print(f"{'error vs tau_K over successful sequences':<44} {'mean (sd) deg':>14} {head}    n")
+    print(f"{'error vs tau_K over successful sequences':<52} {'mean (sd) deg':>14} {head}    n")
     for name, r in rows.items():
         mean = f"{r['mean_deg']:.1f} ({r['sd_deg']:.1f})"
         within = " ".join(f"{r[f'within_{t}']:5.1f}%" for t in (10, 20, 30))
-        print(f"{name:<44} {mean:>14} {within} {r['n']:>4}")
+        print(f"{name:<52} {mean:>14} {within} {r['n']:>4}")

@@ -19,6 +19,7 @@ __all__ = ["register"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    from telecam.model.precision import DEVICES, PRECISIONS
     from telecam.station.config import StationConfig
 
     d = SimpleNamespace(**{f.name: f.default for f in fields(StationConfig)})  # the defaults, without validating
@@ -38,6 +39,18 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="recorded interactions between swaps of the serving model's weights")  # fmt: skip
     p.add_argument("--no-train", action="store_true", help="no online training (the serving model stays)")
     p.add_argument("--train-epochs", type=int, default=d.train_epochs, help="epochs per online training round")
+    p.add_argument(
+        "--precision",
+        choices=PRECISIONS,
+        default=d.precision,
+        help="the serving model's precision (auto: bf16 where the CPU has it natively, else fp32)",
+    )
+    p.add_argument(
+        "--device",
+        choices=DEVICES,
+        default=d.device,
+        help="where the model predicts and the trainer trains (auto: CUDA when present)",
+    )
     p.add_argument("--train-data", metavar="FILE.jsonl", help="records the trainer learns from besides the database")
     p.add_argument("--checkpoints", metavar="DIR", help="the trainer's checkpoint folder (default: DB.models)")
     p.add_argument("--max-sessions", type=int, default=d.max_sessions, help="browser tabs served at once")
@@ -84,7 +97,8 @@ def cmd_serve(args: argparse.Namespace) -> int:
         quality=args.quality, task=args.task, mode=args.mode, max_sessions=args.max_sessions,
         alternatives=args.alternatives, randomize=args.randomize, seed=args.seed, db=Path(args.db),
         model=Path(args.model) if args.model else None, swap_every=args.swap_every, train=train,
-        train_epochs=args.train_epochs, train_data=Path(args.train_data) if args.train_data else None,
+        train_epochs=args.train_epochs, precision=args.precision, device=args.device,
+        train_data=Path(args.train_data) if args.train_data else None,
         checkpoints=Path(args.checkpoints) if args.checkpoints else None, study=args.study,
         participant=args.participant, study_trials=args.study_trials,
         study_conditions=tuple(c.strip() for c in args.study_conditions.split(",")) if args.study_conditions else None,

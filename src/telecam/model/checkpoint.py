@@ -29,7 +29,7 @@ def save_checkpoint(
     """Write ``network``'s weights and ``config`` (plus free ``info``) into the folder ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    state = {k: v.detach().to(torch.float32).contiguous().clone() for k, v in network.state_dict().items()}
+    state = {k: v.detach().to("cpu", torch.float32).contiguous().clone() for k, v in network.state_dict().items()}
     save_file(state, str(out / WEIGHTS_FILE))
     doc = {
         "format": CHECKPOINT_FORMAT,

@@ -22,7 +22,9 @@ class ModelConfig:
     ``hidden``: widths of F's hidden layers (paper: 3 x 512). ``motion_hidden``: E's one
     hidden layer (paper: 256); ``motion_dim``: E's output width. ``history_s``: seconds of
     gripper motion E sees, resampled to ``history_steps`` poses. ``n_sphere``: Fibonacci
-    points on the whole sphere, of which those in ``region`` are the candidates.
+    points on the whole sphere, of which those in ``region`` are the candidates. ``features``:
+    the input layout (:data:`telecam.model.features.LAYOUTS`: telecam's, or exactly the paper's);
+    ``ablate``: engineered features left out (:data:`telecam.model.features.ABLATIONS`).
     """
 
     variant: str = "contrastive-2s"
@@ -33,6 +35,8 @@ class ModelConfig:
     history_steps: int = 20
     n_sphere: int = 2000
     region: FeasibleRegion = field(default_factory=lambda: DEFAULT_REGION)
+    features: str = "telecam"
+    ablate: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:
@@ -46,6 +50,10 @@ class ModelConfig:
             raise ConfigError(f"history must be > 0 s in >= 1 steps, got {self.history_s} s, {self.history_steps}")
         if self.n_sphere < 10:
             raise ConfigError(f"n_sphere must be >= 10, got {self.n_sphere}")
+        from telecam.model.features import check_inputs
+
+        object.__setattr__(self, "ablate", tuple(sorted(set(self.ablate))))
+        check_inputs(self.features, self.ablate)
 
     @property
     def uses_motion(self) -> bool:
@@ -58,6 +66,7 @@ class ModelConfig:
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
         d["hidden"] = list(self.hidden)
+        d["ablate"] = list(self.ablate)
         return d
 
     @classmethod

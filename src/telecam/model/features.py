@@ -11,16 +11,32 @@ gripper to target as a direction (2, see below) and a distance (1, per ``OFFSET_
 error the operator is correcting, given the scale it has near the target; gripper yaw
 relative to the frame as ``sin 2psi, cos 2psi`` (the parallel gripper is the same after a
 half turn) and ``sin m psi, cos m psi`` with ``m = lcm(2, n)`` (the yaw error to a target of
-symmetry ``n``: zero when the fingers are square to a face) (4); opening (1); task one-hot (2).
+symmetry ``n``: zero when the fingers are square to a face) (4); opening (1); task one-hot (2);
+the target's world x, y (2, see ``world`` below).
 Motion features (``history_steps x 4``): the gripper's displacement from its current pose at
 ``history_steps`` times evenly spread over the last ``history_s`` seconds, in the frame (3,
 per ``MOTION_SCALE_M``), and its yaw change (1, radians).
 Candidate features (``CANDIDATE_DIM``): direction (3), its cosine to the current view (1), the
-cosine of its horizontal direction to the horizontal offset (1), and — the last
+cosine of its horizontal direction to the horizontal offset (1), its world horizontal direction
+(2, see ``world``), and — the last
 ``MOTION_CANDIDATE_DIM``, derived from the history, so the networks without motion drop them —
 the cosine of its horizontal direction to the horizontal heading of the last motion (1). A view
 square to the axis of an error or a motion shows it best: these pairs say so directly, whatever
 the frame.
+
+The ``paper`` layout (:data:`LAYOUTS`) is exactly the paper's inputs, as a baseline for what the
+engineered ones add: the state is the current view (3 + radius 1), the gripper's position (3)
+and orientation (the first two columns of its rotation, 6) in the same canonical frame, and E's
+motion; a candidate is its direction (3). :data:`ABLATIONS` names each engineered feature of the
+``telecam`` layout, so that a model can be trained without it (docs/model.md, the ablation):
+``canonical`` (the target's own frame instead of the canonical one), ``yaw`` (the plain
+orientation of the paper instead of the symmetric yaw features), ``cosines`` (the offset and
+heading cosines of the candidates), ``size_weighting`` (unit directions), ``task``, ``opening`` and
+``world`` (features v4): where things are in the *world*, which the target's frame hides: the
+target's position on the table (x, y per ``WORKSPACE_SCALE_M``, in the state) and each
+candidate's world horizontal direction (2). The feasible region, the arms' bases and the
+operator's seat are fixed in the world, so which side of a symmetric cube is reachable or
+preferred is not a function of the target-frame inputs alone.
 
 The two directions (offset and heading) are unit vectors times how plain they are,
 ``min(1, size / scale)`` with ``OFFSET_SCALE_M`` and ``HEADING_SCALE_M``: the direction of a
@@ -38,26 +54,35 @@ import numpy as np
 from numpy.typing import NDArray
 
 from telecam.data.state import ManipulationState
-from telecam.geometry.rotations import quat_to_yaw
+from telecam.errors import UnknownChoiceError
+from telecam.geometry.rotations import quat_to_matrix, quat_to_yaw
 from telecam.geometry.spherical import DEFAULT_RADIUS_M, wrap_angle
 from telecam.geometry.symmetry import canonical_frame
 
 __all__ = [
+    "ABLATIONS",
     "CANDIDATE_DIM",
     "FEATURES_VERSION",
+    "LAYOUTS",
     "MOTION_CANDIDATE_DIM",
     "STATE_DIM",
     "EncodedState",
     "encode_candidates",
     "encode_state",
+    "input_dims",
     "motion_dim",
 ]
 
-FEATURES_VERSION = 3
+FEATURES_VERSION = 4
 """The layout of the inputs below; bump it whenever they change (checkpoints record it)."""
-STATE_DIM = 17
-CANDIDATE_DIM = 6
+STATE_DIM = 19
+CANDIDATE_DIM = 8
 MOTION_CANDIDATE_DIM = 1
+LAYOUTS = ("telecam", "paper")
+ABLATIONS = ("canonical", "yaw", "cosines", "size_weighting", "task", "opening", "world")
+PAPER_STATE_DIM = 13
+"""view 3, radius 1, gripper position 3, its plain orientation 6."""
+PLAIN_ORIENTATION_DIM = 6
 POSITION_SCALE_M = 0.05
 OFFSET_SCALE_M = 0.02
 MOTION_SCALE_M = 0.05
@@ -65,6 +90,8 @@ HEADING_SCALE_M = 0.02
 RADIUS_SCALE_M = 0.1
 OPENING_SCALE_M = 0.085
 TASK_INDEX = {"pick": 0, "place": 1}
+WORKSPACE_SCALE_M = 0.2
+"""The target's world x, y are given per this (the table's reach is about +-0.2 m)."""
 
 F32 = NDArray[np.float32]
 
@@ -72,6 +99,29 @@ F32 = NDArray[np.float32]
 def motion_dim(history_steps: int) -> int:
     """Width of the motion features for ``history_steps`` resampled poses."""
     return 4 * history_steps
+
+
+def check_inputs(layout: str, ablate: tuple[str, ...]) -> None:
+    """A clear error for an unknown layout or ablation (ablations apply to ``telecam`` only)."""
+    if layout not in LAYOUTS:
+        raise UnknownChoiceError("input layout", layout, LAYOUTS)
+    for a in ablate:
+        if a not in ABLATIONS:
+            raise UnknownChoiceError("ablation", a, ABLATIONS)
+    if ablate and layout != "telecam":
+        raise UnknownChoiceError("input layout for ablations", layout, ["telecam"])
+
+
+def input_dims(layout: str = "telecam", ablate: tuple[str, ...] = ()) -> tuple[int, int, int]:
+    """``(state, candidate, motion_candidate)`` widths of a layout with ``ablate`` removed.
+
+    >>> input_dims(), input_dims("paper"), input_dims(ablate=("yaw",))
+    ((19, 8, 1), (13, 3, 0), (21, 8, 1))
+    """
+    check_inputs(layout, ablate)
+    if layout == "paper":
+        return PAPER_STATE_DIM, 3, 0
+    return STATE_DIM + (PLAIN_ORIENTATION_DIM - 4 if "yaw" in ablate else 0), CANDIDATE_DIM, MOTION_CANDIDATE_DIM
 
 
 @dataclass(frozen=True, eq=False)
@@ -88,43 +138,69 @@ class EncodedState:
     view: NDArray[np.float64]
     offset: NDArray[np.float64]
     heading: NDArray[np.float64]
+    layout: str = "telecam"
+    world: bool = True
 
 
-def encode_state(s: ManipulationState, history_s: float, history_steps: int) -> EncodedState:
-    """The model inputs for one state (see the module docstring for the layout).
+def _plain_orientation(frame: NDArray[np.float64], quaternion: NDArray[np.float64]) -> list[float]:
+    """The gripper's rotation in ``frame``, its first two columns (continuous, 6 numbers)."""
+    local = frame.T @ quat_to_matrix(quaternion)
+    return [float(x) for x in local[:, :2].T.ravel()]
+
+
+def encode_state(
+    s: ManipulationState, history_s: float, history_steps: int, layout: str = "telecam", ablate: tuple[str, ...] = ()
+) -> EncodedState:
+    """The model inputs for one state (see the module docstring for the layout and ``ablate``).
 
     Scalars are handled as Python floats: this runs once per prediction, where numpy's
     per-call cost on 3-vectors would dominate.
     """
     offset = s.view_offset
-    frame = canonical_frame(s.target.quaternion, s.target.symmetry, offset)
+    if "canonical" in ablate:
+        frame = quat_to_matrix(s.target.quaternion)
+    else:
+        frame = canonical_frame(s.target.quaternion, s.target.symmetry, offset)
     (vx, vy, vz), (gx, gy, gz) = (np.stack([offset, s.gripper.position - s.target.position]) @ frame).tolist()
     radius = math.sqrt(vx * vx + vy * vy + vz * vz)
     view = [vx / radius, vy / radius, vz / radius] if radius > 0 else [0.0, 0.0, 0.0]
     horizontal = math.hypot(gx, gy)
-    # the direction of a vanishing offset is noise: its length is min(1, horizontal / OFFSET_SCALE_M)
-    towards = [-gx / max(horizontal, OFFSET_SCALE_M), -gy / max(horizontal, OFFSET_SCALE_M)]
-    psi = float(quat_to_yaw(s.gripper.quaternion)) - math.atan2(frame[1, 0], frame[0, 0])
-    m = math.lcm(2, int(s.target.symmetry))
-    task = [0.0, 0.0]
-    task[TASK_INDEX[s.task]] = 1.0
-    state = [
-        *view,
-        (radius - DEFAULT_RADIUS_M) / RADIUS_SCALE_M,
-        gx / POSITION_SCALE_M, gy / POSITION_SCALE_M, gz / POSITION_SCALE_M,
-        *towards,
-        horizontal / OFFSET_SCALE_M,
-        math.sin(2 * psi), math.cos(2 * psi), math.sin(m * psi), math.cos(m * psi),
-        s.gripper.opening / OPENING_SCALE_M,
-        *task,
-    ]  # fmt: skip
     motion = _motion(s, frame, history_s, history_steps)
+    pose = [(radius - DEFAULT_RADIUS_M) / RADIUS_SCALE_M, gx / POSITION_SCALE_M, gy / POSITION_SCALE_M,
+            gz / POSITION_SCALE_M]  # fmt: skip
+    if layout == "paper":
+        state = [*view, *pose, *_plain_orientation(frame, s.gripper.quaternion)]
+        zero = np.zeros(2)
+        return EncodedState(frame, np.array(state, dtype=np.float32), motion, np.array(view), zero, zero, layout)
+    # the direction of a vanishing offset is noise: its length is min(1, horizontal / OFFSET_SCALE_M)
+    unit_only = "size_weighting" in ablate
+    scale_g = max(horizontal, 1e-12 if unit_only else OFFSET_SCALE_M)
+    towards = [-gx / scale_g, -gy / scale_g]
+    if "yaw" in ablate:
+        yaw = _plain_orientation(frame, s.gripper.quaternion)
+    else:
+        psi = float(quat_to_yaw(s.gripper.quaternion)) - math.atan2(frame[1, 0], frame[0, 0])
+        m = math.lcm(2, int(s.target.symmetry))
+        yaw = [math.sin(2 * psi), math.cos(2 * psi), math.sin(m * psi), math.cos(m * psi)]
+    task = [0.0, 0.0]
+    if "task" not in ablate:
+        task[TASK_INDEX[s.task]] = 1.0
+    opening = 0.0 if "opening" in ablate else s.gripper.opening / OPENING_SCALE_M
+    world = "world" not in ablate
+    tx, ty = (float(s.target.position[0]), float(s.target.position[1])) if world else (0.0, 0.0)
+    table = [tx / WORKSPACE_SCALE_M, ty / WORKSPACE_SCALE_M]
+    state = [*view, *pose, *towards, horizontal / OFFSET_SCALE_M, *yaw, opening, *task, *table]
     mx, my = -float(motion[0]), -float(motion[1])  # minus the oldest displacement: where the gripper went
     norm = math.hypot(mx, my)
-    scale = max(norm, HEADING_SCALE_M / MOTION_SCALE_M)  # length min(1, distance / HEADING_SCALE_M)
+    # length min(1, distance / HEADING_SCALE_M)
+    scale = max(norm, 1e-12 if unit_only else HEADING_SCALE_M / MOTION_SCALE_M)
     heading = [mx / scale, my / scale]
+    if "cosines" in ablate:
+        towards_c, heading_c = np.zeros(2), np.zeros(2)
+    else:
+        towards_c, heading_c = np.array(towards), np.array(heading)
     return EncodedState(
-        frame, np.array(state, dtype=np.float32), motion, np.array(view), np.array(towards), np.array(heading)
+        frame, np.array(state, dtype=np.float32), motion, np.array(view), towards_c, heading_c, world=world
     )
 
 
@@ -158,13 +234,17 @@ def _motion(s: ManipulationState, frame: NDArray[np.float64], history_s: float, 
 
 
 def encode_candidates(enc: EncodedState, directions: NDArray[np.float64]) -> F32:
-    """Candidate features ``(N, CANDIDATE_DIM)`` for world directions ``(N, 3)`` given a state's encoding."""
-    out = np.empty((len(directions), CANDIDATE_DIM), dtype=np.float32)
+    """Candidate features ``(N, CANDIDATE_DIM)`` (the ``paper`` layout: ``(N, 3)``) for world
+    directions ``(N, 3)`` given a state's encoding."""
     local = directions @ enc.frame  # rows: frame.T @ d
+    if enc.layout == "paper":
+        return local.astype(np.float32)
+    out = np.empty((len(directions), CANDIDATE_DIM), dtype=np.float32)
     out[:, :3] = local
     out[:, 3] = local @ enc.view
     flat = np.hypot(local[:, 0], local[:, 1])
     flat = np.maximum(flat, 1e-9)
     out[:, 4] = (local[:, :2] @ enc.offset) / flat
-    out[:, 5] = (local[:, :2] @ enc.heading) / flat
+    out[:, 5:7] = directions[:, :2] if enc.world else 0.0  # the world's horizontal direction
+    out[:, 7] = (local[:, :2] @ enc.heading) / flat
     return out

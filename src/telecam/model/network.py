@@ -14,7 +14,7 @@ import torch
 from torch import nn
 
 from telecam.model.config import ModelConfig
-from telecam.model.features import CANDIDATE_DIM, MOTION_CANDIDATE_DIM, STATE_DIM, motion_dim
+from telecam.model.features import input_dims, motion_dim
 
 __all__ = ["MotionEncoder", "RegressionNet", "StateShare", "ViewpointScorer", "build_network"]
 
@@ -35,12 +35,13 @@ class MotionEncoder(nn.Module):
 
 
 def _state_width(config: ModelConfig) -> int:
-    return STATE_DIM + (config.motion_dim if config.uses_motion else 0)
+    return input_dims(config.features, config.ablate)[0] + (config.motion_dim if config.uses_motion else 0)
 
 
 class ViewpointScorer(nn.Module):
-    """F (+ E): logits ``(B, N)`` for candidates ``(B, N, CANDIDATE_DIM)`` given states ``(B, STATE_DIM)``
-    and motions ``(B, 4T)`` (``contrastive-0s`` ignores the motion and the candidates' motion features)."""
+    """F (+ E): logits ``(B, N)`` for candidates ``(B, N, C)`` given states ``(B, S)`` and motions
+    ``(B, 4T)``, with ``S, C`` the widths of :func:`~telecam.model.features.input_dims` for the
+    config's inputs (``contrastive-0s`` ignores the motion and the candidates' motion features)."""
 
     def __init__(self, config: ModelConfig) -> None:
         super().__init__()
@@ -48,7 +49,8 @@ class ViewpointScorer(nn.Module):
         width = config.hidden[0]
         self.encoder = MotionEncoder(config) if config.uses_motion else None
         self.state_in = nn.Linear(_state_width(config), width)
-        self.candidate_dim = CANDIDATE_DIM - (0 if config.uses_motion else MOTION_CANDIDATE_DIM)
+        self.state_dim, cand, motion_cand = input_dims(config.features, config.ablate)
+        self.candidate_dim = cand - (0 if config.uses_motion else motion_cand)
         self.candidate_in = nn.Linear(self.candidate_dim, width, bias=False)
         layers: list[nn.Module] = []
         for a, b in zip(config.hidden[:-1], config.hidden[1:], strict=True):
@@ -72,7 +74,7 @@ class ViewpointScorer(nn.Module):
 
 
 class StateShare:
-    """Inference form of :meth:`ViewpointScorer.state_features`, ``(B, STATE_DIM), (B, 4T) -> (B, width)``.
+    """Inference form of :meth:`ViewpointScorer.state_features`, ``(B, S), (B, 4T) -> (B, width)``.
 
     E's output layer is linear and feeds a linear layer, so the two fold into one:
     ``W_s s + W_e (E_2 r + b_2) + b = W_s s + (W_e E_2) r + (b + W_e b_2)`` with
@@ -83,11 +85,11 @@ class StateShare:
     def __init__(self, net: ViewpointScorer) -> None:
         w = net.state_in.weight.detach().float()
         self._bias = net.state_in.bias.detach().float().clone()
-        self._w_state = w[:, :STATE_DIM].t().contiguous()
+        self._w_state = w[:, : net.state_dim].t().contiguous()
         self._hidden: tuple[torch.Tensor, torch.Tensor, torch.Tensor] | None = None
         if net.encoder is not None:
             first, last = cast(nn.Linear, net.encoder.net[0]), cast(nn.Linear, net.encoder.net[2])
-            w_motion = w[:, STATE_DIM:]
+            w_motion = w[:, net.state_dim :]
             self._bias += w_motion @ last.bias.detach().float()
             folded = (w_motion @ last.weight.detach().float()).t().contiguous()
             self._hidden = (first.weight.detach().float().t().contiguous(), first.bias.detach().float().clone(), folded)
@@ -108,7 +110,7 @@ class RegressionNet(nn.Module):
         self.config = config
         self.encoder = MotionEncoder(config)
         layers: list[nn.Module] = []
-        width = STATE_DIM + config.motion_dim
+        width = input_dims(config.features, config.ablate)[0] + config.motion_dim
         for h in config.hidden:
             layers += [nn.Linear(width, h), nn.ReLU()]
             width = h

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import torch
+from numpy.typing import NDArray
 from torch import nn
 
 from telecam.data.state import ManipulationState
+from telecam.errors import UnknownChoiceError
 from telecam.geometry.candidates import CandidateSet
 from telecam.geometry.spherical import Viewpoint
 from telecam.model.api import ScoredView
@@ -17,74 +20,146 @@ from telecam.model.config import ModelConfig
 from telecam.model.features import encode_candidates, encode_state
 from telecam.model.network import StateShare, ViewpointScorer
 from telecam.model.packed import PackedLinear, PackedMLP
+from telecam.model.precision import resolve_device, resolve_precision
+from telecam.model.quantized import quantize_mlp
+from telecam.model.search import CoarseToFine
 
-__all__ = ["ViewpointPredictor"]
+__all__ = ["SEARCHES", "ViewpointPredictor"]
+
+SEARCHES = ("coarse", "full")
+"""``coarse``: coarse-to-fine (:mod:`telecam.model.search`); ``full``: score every candidate."""
 
 
 class ViewpointPredictor:
     """Scores the feasible candidates of a state with a trained network (implements
     :class:`telecam.model.api.Predictor`).
 
-    Inference runs in bfloat16 when ``bf16`` (AMX on CPUs that have it): the argmax is what
-    matters, and bfloat16 keeps the paper's 3 x 512 MLP within a millisecond per request. The
-    state's share of the first layer is computed once and added to every candidate's
-    (:class:`~telecam.model.network.ViewpointScorer`) as the bias of the candidates' share; every
-    layer runs as one fused, pre-packed matmul + bias + ReLU (:mod:`telecam.model.packed`).
+    ``precision`` (:data:`telecam.model.precision.PRECISIONS`): ``auto`` runs bfloat16 where the
+    CPU has it natively and float32 elsewhere; ``int8`` quantises the trunk. ``search``
+    (:data:`SEARCHES`): how :meth:`predict` finds the best views; :meth:`logits` always scores all.
+    The state's share of the first layer is computed once and added to every candidate's
+    (:class:`~telecam.model.network.ViewpointScorer`) as the bias of the candidates' share; on
+    the CPU every layer runs as one fused, pre-packed matmul + bias + ReLU where oneDNN has it
+    (:mod:`telecam.model.packed`). ``device`` ``cuda`` runs the same layers on the GPU.
     """
 
-    def __init__(self, network: nn.Module, config: ModelConfig, *, bf16: bool = True, version: int = 0) -> None:
+    def __init__(
+        self,
+        network: nn.Module,
+        config: ModelConfig,
+        *,
+        precision: str = "auto",
+        search: str = "coarse",
+        device: str = "cpu",
+        version: int = 0,
+    ) -> None:
+        if search not in SEARCHES:
+            raise UnknownChoiceError("search", search, SEARCHES)
         self.config = config
         self.version = version
+        self.device = resolve_device(device)
+        self.precision = resolve_precision(precision, self.device)
+        self.search = search
         self.candidates = CandidateSet(config.n_sphere, config.region)
         self._dirs = self.candidates.directions
-        self.network = network.float().eval()
-        # The per-candidate layers hold nearly all the work: they run in bfloat16; the state's
-        # share (E and the state's part of the first layer, once per request) in float32.
-        self._trunk: PackedMLP | None = None
+        self.plan = CoarseToFine(self._dirs) if search == "coarse" else CoarseToFine(self._dirs, stride=1)
+        self.network = network.float().eval().to("cpu")  # the state's share runs on the CPU
+        self._scorer = isinstance(network, ViewpointScorer)
         if isinstance(network, ViewpointScorer):
-            dtype, n = (torch.bfloat16 if bf16 else torch.float32), len(self.candidates)
-            # the candidates' share of the first layer; the state's share joins it as the bias
             self._candidate_dim = network.candidate_dim
             self._state_share = StateShare(network)
-            self._first = PackedLinear(network.candidate_in, n, dtype, activation="relu")
-            self._trunk = PackedMLP(network.trunk, n, dtype)
+            self._build_layers(network)
+
+    def _build_layers(self, network: ViewpointScorer) -> None:
+        """The per-candidate layers, which hold nearly all the work, in the chosen precision; the
+        state's share (E and the state's part of the first layer, once per request) in float32."""
+        n = len(self.candidates)
+        if self.device.type == "cuda":
+            dev_net = network.to(self.device)
+            dtype = torch.bfloat16 if self.precision == "bf16" else torch.float32
+            self._first = lambda c, bias: torch.relu(dev_net.candidate_in(c.to(self.device, dtype)) + bias.to(dtype))
+            trunk = dev_net.trunk.to(dtype)
+            self._trunk = lambda h: trunk(h.to(dtype))
+            return
+        if self.precision == "int8":
+            self._first = PackedLinear(network.candidate_in, n, torch.float32, activation="relu")
+            self._trunk = quantize_mlp(network.trunk)
+            return
+        dtype = torch.bfloat16 if self.precision == "bf16" else torch.float32
+        self._first = PackedLinear(network.candidate_in, n, dtype, activation="relu")
+        self._trunk = PackedMLP(network.trunk, n, dtype)
 
     @classmethod
-    def load(cls, path: str | Path, *, bf16: bool = True) -> ViewpointPredictor:
+    def load(
+        cls, path: str | Path, *, precision: str = "auto", search: str = "coarse", device: str = "cpu"
+    ) -> ViewpointPredictor:
         network, config, info = load_checkpoint(path)
-        return cls(network, config, bf16=bf16, version=int(info.get("version", 0)))
+        return cls(network, config, precision=precision, search=search, device=device,
+                   version=int(info.get("version", 0)))  # fmt: skip
+
+    @property
+    def packed(self) -> bool:
+        """Whether the per-candidate layers run oneDNN's fused, pre-packed operators."""
+        first = self._first
+        return (
+            isinstance(self._trunk, PackedMLP)
+            and self._trunk.packed
+            and isinstance(first, PackedLinear)
+            and first.packed
+        )
 
     @torch.inference_mode()
+    def _logits_fn(self, state: ManipulationState) -> Callable[[NDArray[np.intp]], np.ndarray]:
+        """``idx -> logits (len(idx),)`` of the candidates ``idx`` for ``state``."""
+        cfg = self.config
+        enc = encode_state(state, cfg.history_s, cfg.history_steps, cfg.features, cfg.ablate)
+        s = torch.from_numpy(enc.state)[None]
+        m = torch.from_numpy(enc.motion)[None]
+        if not self._scorer:
+            local = self.network(s, m)[0].double().numpy()
+            cos = self._dirs @ self.config.region.project(enc.frame @ local)
+            return lambda idx: cos[idx]
+        c = torch.from_numpy(encode_candidates(enc, self._dirs)[:, : self._candidate_dim])
+        bias = self._state_share(s, m)[0]
+        if self.device.type == "cuda":
+            bias = bias.to(self.device)
+
+        @torch.inference_mode()
+        def score(idx: NDArray[np.intp]) -> np.ndarray:
+            h = self._first(c[torch.from_numpy(idx)], bias=bias)  # the first layer, (len(idx), width)
+            return self._trunk(h).float().squeeze(-1).cpu().numpy()
+
+        return score
+
     def logits(self, state: ManipulationState) -> np.ndarray:
         """Raw scores (before the sigmoid) of every feasible candidate ``(N,)``, in ``self.candidates`` order.
 
         For the regression baseline: the cosine similarity to its predicted view.
         """
-        enc = encode_state(state, self.config.history_s, self.config.history_steps)
-        s = torch.from_numpy(enc.state)[None]
-        m = torch.from_numpy(enc.motion)[None]
-        if self._trunk is not None:
-            c = torch.from_numpy(encode_candidates(enc, self._dirs)[:, : self._candidate_dim])
-            h = self._first(c, bias=self._state_share(s, m)[0])  # the first layer, (N, width)
-            return self._trunk(h).float().squeeze(-1).numpy()
-        local = self.network(s, m)[0].double().numpy()
-        return self._dirs @ self.config.region.project(enc.frame @ local)
+        return np.asarray(self._logits_fn(state)(np.arange(len(self._dirs))))
 
     def _probability(self, z: np.ndarray) -> np.ndarray:
         """Scores in ``[0, 1]`` from :meth:`logits`: the sigmoid, or for regression ``(1 + cos) / 2``."""
-        return 0.5 * (1.0 + z) if self._trunk is None else 1.0 / (1.0 + np.exp(-z))
+        return 0.5 * (1.0 + z) if not self._scorer else 1.0 / (1.0 + np.exp(-z))
 
     def scores(self, state: ManipulationState) -> np.ndarray:
         """Scores in ``[0, 1]`` of every feasible candidate ``(N,)`` (see :meth:`logits`)."""
         return self._probability(self.logits(state))
 
+    def best(self, state: ManipulationState, top_k: int = 1) -> tuple[NDArray[np.intp], np.ndarray, int]:
+        """The ``top_k`` best candidates' indices (into ``self.candidates``) and logits, best first,
+        and how many candidates were scored to find them (``self.search``)."""
+        if self._scorer:
+            return self.plan.best(self._logits_fn(state), top_k)
+        z = self.logits(state)  # regression: a cosine per candidate, no network work per candidate
+        k = max(1, min(int(top_k), len(z)))
+        order = np.argsort(-z, kind="stable")[:k]
+        return order, z[order], len(z)
+
     def predict(self, state: ManipulationState, top_k: int = 1) -> list[ScoredView]:
         """The ``top_k`` best feasible views, best first."""
-        z = self.logits(state)
-        k = max(1, min(int(top_k), len(z)))
-        best = np.argpartition(-z, k - 1)[:k] if k < len(z) else np.arange(len(z))
-        best = best[np.argsort(-z[best], kind="stable")]
-        p = self._probability(z[best])
+        best, z, _ = self.best(state, top_k)
+        p = self._probability(z)
         r = self.config.region.radius
         positions = state.target.position + r * self._dirs[best]  # (k, 3), one pass for all k
         theta, phi = self.candidates.theta[best].tolist(), self.candidates.phi[best].tolist()

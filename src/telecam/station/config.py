@@ -77,6 +77,8 @@ class StationConfig:
     swap_every: int = 5
     train: bool = True
     train_epochs: int = 40
+    precision: str = "auto"
+    device: str = "auto"
     train_data: Path | None = None
     checkpoints: Path | None = None
     study: str | None = None
@@ -107,6 +109,12 @@ class StationConfig:
         _int_in(self, "alternatives", 0, 16)
         _int_in(self, "swap_every", 1, 1_000_000)
         _int_in(self, "train_epochs", 1, 100_000)
+        from telecam.model.precision import DEVICES, PRECISIONS
+
+        if self.precision not in PRECISIONS:
+            raise UnknownChoiceError("station precision", self.precision, PRECISIONS)
+        if self.device not in DEVICES:
+            raise UnknownChoiceError("station device", self.device, DEVICES)
         _number_in(self, "fps", 1.0, 120.0)
         _number_in(self, "session_ttl_s", 0.0, 86_400.0)
         _number_in(self, "gripper_speed", 1e-3, 0.25)

@@ -1,7 +1,7 @@
 """The model the station serves out of the box: telecam's own pipeline on simulated demonstrations.
 
-At the first ``telecam serve`` without ``--model``, :func:`ensure_default_model` runs exactly
-the two commands :func:`reproduce_command` prints (``telecam generate`` of 400 simulated
+At the first ``telecam serve`` without ``--model``, :func:`ensure_default_model` does what
+the two commands :func:`reproduce_command` prints do (``telecam generate`` of 400 simulated
 demonstrations, then ``telecam train`` on them, both seeded) into a cache folder,
 ``$XDG_CACHE_HOME/telecam/default-model`` (``~/.cache/telecam/default-model``), and reuses it
 after. The demonstrations stay beside the checkpoint: the online trainer learns from them
@@ -15,6 +15,7 @@ import os
 import shlex
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from telecam.errors import ConfigError
 
@@ -79,16 +80,23 @@ def ensure_default_model(
     say: Callable[[str], None] = print,
     extra_train_args: tuple[str, ...] = (),
 ) -> Path:
-    """The default model's folder, made first if it is missing (once; about 15 s on a 2-core CPU).
+    """The default model's folder, made first if it is missing (once; 10-30 s on a 2-core CPU,
+    with its progress said epoch by epoch).
 
     ``recipe`` overrides fields of :data:`DEFAULT_RECIPE` (tests use a tiny one);
-    ``extra_train_args`` go to ``telecam train`` (e.g. ``("--epochs", "1")``).
+    ``extra_train_args``: ``("--epochs", "N")`` caps the epochs (tests use 1). It runs the
+    library calls that :func:`reproduce_command`'s two commands run.
     """
-    from telecam.cli import main
+    from telecam.data.jsonl import write_sequences
+    from telecam.model.checkpoint import save_checkpoint
     from telecam.model.config import ModelConfig
     from telecam.model.features import FEATURES_VERSION
+    from telecam.model.precision import describe
     from telecam.operators import OPERATORS_VERSION
+    from telecam.operators.catalogue import iter_operator
     from telecam.training.config import TrainConfig
+    from telecam.training.dataset import TrainingSet
+    from telecam.training.loop import train_model
 
     target = Path(folder) if folder is not None else default_model_dir()
     # the feature layout, the operators' model and the model's and training's defaults are part of
@@ -101,16 +109,46 @@ def ensure_default_model(
     }  # fmt: skip
     if _ready(target, full):
         return target
-    say(f"making the default model in {target} (once; under a minute):")
+    r = {**DEFAULT_RECIPE, **(recipe or {})}
+    tcfg = TrainConfig(seed=int(str(r["seed"])), progress=False, **_train_overrides(extra_train_args))
+    say(f"making the default model in {target} (once; {describe(tcfg.precision, 'cpu', training=True)}):")
     say(f"  {reproduce_command(target, recipe)}{' ' + shlex.join(extra_train_args) if extra_train_args else ''}")
     # made in place; recipe.json, written last, marks the folder complete (an interrupted run is redone)
     target.mkdir(parents=True, exist_ok=True)
     for name in (RECIPE_FILE, DEMONSTRATIONS_FILE, "model.safetensors", "config.json"):
         (target / name).unlink(missing_ok=True)
-    generate, train = recipe_commands(target, recipe)
-    for argv in (generate, [*train, "--quiet", *extra_train_args]):
-        code = main(argv)
-        if code != 0:
-            raise ConfigError(f"default model: `telecam {shlex.join(argv)}` failed with exit code {code}")
+    data = target / DEMONSTRATIONS_FILE
+    n = write_sequences(data, iter_operator(str(r["style"]), int(str(r["n"])), int(str(r["seed"]))))
+    say(f"  wrote {n} demonstrations of {r['style']!r}; training {r['variant']} (at most {tcfg.epochs} epochs):")
+    from telecam.data.jsonl import read_sequences
+
+    seqs = read_sequences(data).sequences
+    mcfg = ModelConfig(variant=str(r["variant"]))
+    result = train_model(TrainingSet.build(seqs, mcfg), mcfg, tcfg, on_epoch=_progress(say))
+    info = {"train": tcfg.to_json(), "sequences": len(seqs), "data": str(data), "version": 0,
+            "training": result.info(), "recipe": reproduce_command(target, recipe)}  # fmt: skip
+    save_checkpoint(target, result.network, mcfg, info)
+    say(f"  done in {result.seconds:.1f} s: epoch {result.best_epoch} kept of {len(result.curve)} run")
     (target / RECIPE_FILE).write_text(json.dumps(full, indent=2) + "\n")
     return target
+
+
+def _train_overrides(args: tuple[str, ...]) -> dict[str, Any]:
+    """``("--epochs", "N")`` as ``{"epochs": N}``; anything else is refused."""
+    if not args:
+        return {}
+    if len(args) == 2 and args[0] == "--epochs" and args[1].isdigit():
+        return {"epochs": int(args[1])}
+    raise ConfigError(f"default model: extra training arguments must be ('--epochs', N), got {args!r}")
+
+
+def _progress(say: Callable[[str], None]) -> Callable[[Any, int], None]:
+    """Say each epoch's held-out error and the time left if every epoch were run (early
+    stopping usually ends sooner)."""
+
+    def on_epoch(record: Any, epochs: int) -> None:
+        left = record.seconds / record.epoch * (epochs - record.epoch)
+        err = "" if record.val_error_deg != record.val_error_deg else f", held-out error {record.val_error_deg:.1f} deg"
+        say(f"  epoch {record.epoch}/{epochs}: {record.seconds:.1f} s{err}; at most {left:.0f} s left")
+
+    return on_epoch

@@ -40,11 +40,14 @@ POLL_S = 0.25
 REAP_EVERY_S = 5.0
 
 
-def load_predictor(folder: Path) -> tuple[Predictor, int]:
-    """A checkpoint folder's predictor and its version."""
+def load_predictor(folder: Path, precision: str = "auto", device: str = "auto") -> tuple[Predictor, int]:
+    """A checkpoint folder's predictor (``precision`` by the CPU's capability unless given; on
+    the GPU where ``device`` says so) and its version."""
+    from telecam.model.precision import resolve_device
     from telecam.model.predictor import ViewpointPredictor
 
-    predictor = ViewpointPredictor.load(folder)
+    dev = "cpu" if precision == "int8" else str(resolve_device(device))
+    predictor = ViewpointPredictor.load(folder, precision=precision, device=dev)
     return predictor, predictor.version
 
 
@@ -73,12 +76,13 @@ class Station:
             version,
             swap_every=config.swap_every,
             latest=partial(latest_checkpoint, out) if config.study is None else None,  # a study's model stays
-            loader=load_predictor,
+            loader=partial(load_predictor, precision=config.precision, device=config.device),
         )
         self.trainer: OnlineTrainer | None = None
         if config.train and model_config is not None:
             settings = TrainerSettings(
-                db=str(config.db), out=str(out), model=model_config.to_json(), train={"epochs": config.train_epochs},
+                db=str(config.db), out=str(out), model=model_config.to_json(),
+                train={"epochs": config.train_epochs, "device": config.device},
                 base_data=None if base_data is None else str(base_data), first_version=next_version(out, version),
             )  # fmt: skip
             self.trainer = OnlineTrainer(settings)
@@ -108,7 +112,7 @@ class Station:
             base = base if base is not None else folder / DEMONSTRATIONS_FILE
         else:
             folder = config.model
-        predictor, version = load_predictor(folder)
+        predictor, version = load_predictor(folder, config.precision, config.device)
         mcfg = getattr(predictor, "config", None)
         return cls(config, predictor, version, model_config=mcfg, base_data=base, model_dir=folder)
 

@@ -8,7 +8,8 @@ time nobody else wants), on one torch thread, so the video stream keeps its CPU.
 Whenever the database holds records it has not trained on, it trains a model of the serving
 model's configuration on the base records (e.g. the default model's simulated demonstrations)
 plus every database record, through
-:func:`telecam.training.loop.train_network`, and writes a checkpoint ``v0001``, ``v0002``, ...
+:func:`telecam.training.loop.train_model` (with model selection on a held-out share), and
+writes a checkpoint ``v0001``, ``v0002``, ...
 into its folder, then points ``latest.json`` at it. Both steps are atomic (write aside, then
 rename), so a reader never sees half a checkpoint.
 """
@@ -121,7 +122,7 @@ def train_forever(settings: TrainerSettings, stop: Event) -> None:
     from telecam.model.config import ModelConfig
     from telecam.training.config import TrainConfig
     from telecam.training.dataset import TrainingSet
-    from telecam.training.loop import train_network
+    from telecam.training.loop import train_model
 
     torch.set_num_threads(settings.threads)
     _lower_priority(settings.nice)  # threads the imports started
@@ -148,13 +149,14 @@ def train_forever(settings: TrainerSettings, stop: Event) -> None:
             stop.wait(settings.poll_s)
             continue
         start = time.perf_counter()
-        network = train_network(TrainingSet.build([*base, *records], mcfg), mcfg, tcfg, init=network)
+        result = train_model(TrainingSet.build([*base, *records], mcfg), mcfg, tcfg, init=network)
+        network = result.network
         seconds = time.perf_counter() - start
         name = f"v{version:04d}"
         tmp = out / f".{name}.tmp"
         shutil.rmtree(tmp, ignore_errors=True)
         info = {"version": version, "db_records": len(records), "base_records": len(base), "train": tcfg.to_json(),
-                "seconds": round(seconds, 3), "data": settings.db}  # fmt: skip
+                "seconds": round(seconds, 3), "data": settings.db, "training": result.info()}  # fmt: skip
         save_checkpoint(tmp, network, mcfg, info)
         shutil.rmtree(out / name, ignore_errors=True)
         os.replace(tmp, out / name)

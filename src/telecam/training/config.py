@@ -5,27 +5,51 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from telecam.errors import ConfigError
+from telecam.errors import ConfigError, UnknownChoiceError
+from telecam.model.config import VARIANTS
+from telecam.model.precision import DEVICES, TRAIN_PRECISIONS
 
-__all__ = ["TrainConfig"]
+__all__ = ["ROWS", "SELECTIONS", "TrainConfig"]
+
+ROWS = (*VARIANTS, "paper")
+"""What ``telecam cv`` can compare: Table 1's three variants, and ``paper``, Contrastive-2s on
+exactly the paper's inputs (``features="paper"``): what telecam's own input design adds."""
+
+SELECTIONS = ("loss", "error")
+"""What picks the epoch on the validation split: Eq. 5's loss, or the mean angle error."""
 
 
 @dataclass(frozen=True)
 class TrainConfig:
     """How to train. ``batch_size`` is in sequences; each contributes ``candidates`` sampled
-    candidates per step (all of its seen ones first, the unseen ones uniformly, each reweighted
-    by its inclusion probability so the loss stays an unbiased estimate of Eq. 5).
-    ``bf16``: run the matrix work in bfloat16 (autocast; AMX on CPUs that have it).
+    candidates per step (:func:`telecam.training.loss.sample_candidates`, each reweighted by its
+    inclusion probability so the loss stays an unbiased estimate of Eq. 5).
+
+    Model selection (:mod:`telecam.training.selection`): ``validation`` is the share of the
+    training sequences held out (by sequence, stratified by task and success; 0 = none, as with
+    fewer than :data:`~telecam.training.selection.MIN_VALIDATION` of them), ``epochs`` the most
+    epochs; the epoch with the best ``select`` measure on the held-out split is chosen, training
+    stops after ``patience`` epochs without a better one (0 = never early), and with ``refit`` a
+    second run trains on every sequence for the chosen number of epochs (else the chosen epoch's
+    weights are kept).
+    ``precision`` (:data:`~telecam.model.precision.TRAIN_PRECISIONS`): ``auto`` is bfloat16
+    autocast where the CPU has it natively, float32 elsewhere; ``device``: ``auto`` is CUDA when
+    present.
     """
 
     epochs: int = 40
     batch_size: int = 16
-    candidates: int = 64
+    candidates: int = 32
     lr: float = 1e-3
     lr_final: float = 1e-4
     weight_decay: float = 0.0
+    validation: float = 0.15
+    patience: int = 10
+    select: str = "error"
+    refit: bool = True
     seed: int = 0
-    bf16: bool = True
+    precision: str = "auto"
+    device: str = "auto"
     progress: bool = True
 
     def __post_init__(self) -> None:
@@ -38,6 +62,16 @@ class TrainConfig:
             raise ConfigError(f"need 0 < lr_final <= lr, got lr={self.lr}, lr_final={self.lr_final}")
         if self.weight_decay < 0:
             raise ConfigError(f"weight_decay must be >= 0, got {self.weight_decay}")
+        if not 0.0 <= self.validation < 0.5:
+            raise ConfigError(f"validation must be a share in [0, 0.5), got {self.validation}")
+        if self.patience < 0:
+            raise ConfigError(f"patience must be >= 0 epochs, got {self.patience}")
+        if self.select not in SELECTIONS:
+            raise UnknownChoiceError("selection measure", self.select, SELECTIONS)
+        if self.precision not in TRAIN_PRECISIONS:
+            raise UnknownChoiceError("training precision", self.precision, TRAIN_PRECISIONS)
+        if self.device not in DEVICES:
+            raise UnknownChoiceError("device", self.device, DEVICES)
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)

@@ -1,4 +1,9 @@
-"""k-fold cross-validation of the three variants (paper Table 1)."""
+"""k-fold cross-validation of the three variants (paper Table 1).
+
+Each fold's model is trained with model selection on a held-out share of that fold's training
+part (:mod:`telecam.training.selection`): the test fold never takes part in training or in the
+choice of epoch.
+"""
 
 from __future__ import annotations
 
@@ -10,14 +15,14 @@ import torch
 from tqdm import tqdm
 
 from telecam.data.record import ControlSequence
-from telecam.errors import ConfigError
+from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.model.config import VARIANTS, ModelConfig
-from telecam.training.config import TrainConfig
+from telecam.training.config import ROWS, TrainConfig
 from telecam.training.dataset import TrainingSet
 from telecam.training.evaluate import evaluate_network, summarize
-from telecam.training.loop import train_network
+from telecam.training.loop import train_model
 
-__all__ = ["cross_validate", "fold_indices"]
+__all__ = ["ROWS", "cross_validate", "fold_indices", "row_config"]
 
 
 def fold_indices(n: int, folds: int, seed: int) -> list[np.ndarray]:
@@ -31,6 +36,59 @@ def fold_indices(n: int, folds: int, seed: int) -> list[np.ndarray]:
     return [np.sort(f) for f in np.array_split(np.random.default_rng(seed).permutation(n), folds)]
 
 
+def row_config(base: ModelConfig, row: str) -> ModelConfig:
+    """The model config of one of :data:`ROWS` on top of ``base``.
+
+    >>> row_config(ModelConfig(), "paper").features
+    'paper'
+    """
+    if row not in ROWS:
+        raise UnknownChoiceError("cv row", row, ROWS)
+    if row == "paper":
+        return replace(base, variant="contrastive-2s", features="paper", ablate=())
+    return replace(base, variant=row)
+
+
+class _Folds:
+    """The inputs of every row and the folds, built once (in each worker process too)."""
+
+    def __init__(self, sequences: Sequence[ControlSequence], configs: dict[str, ModelConfig], folds: int, seed: int):
+        self.configs = configs
+        self.built: dict[tuple[str, tuple[str, ...]], TrainingSet] = {}  # the inputs do not depend on the variant
+        for cfg in configs.values():
+            if (cfg.features, cfg.ablate) not in self.built:
+                self.built[(cfg.features, cfg.ablate)] = TrainingSet.build(sequences, cfg)
+        self.n = len(sequences)
+        self.splits = fold_indices(self.n, folds, seed)
+
+    def run(self, k: int, row: str, tcfg: TrainConfig) -> tuple[np.ndarray, int]:
+        """Fold ``k``'s test errors (degrees) and the epoch kept, for ``row``."""
+        cfg = self.configs[row]
+        data = self.built[(cfg.features, cfg.ablate)]
+        test = self.splits[k]
+        train_idx = torch.from_numpy(np.setdiff1d(np.arange(self.n), test))
+        result = train_model(data.subset(train_idx), cfg, replace(tcfg, seed=tcfg.seed + k))
+        return evaluate_network(
+            result.network, cfg, data.subset(torch.from_numpy(test)), result.precision
+        ), result.best_epoch
+
+
+_WORKER: tuple[_Folds, TrainConfig] | None = None
+
+
+def _start_worker(sequences: list[ControlSequence], configs: dict[str, ModelConfig], folds: int, seed: int,
+                  tcfg: TrainConfig, threads: int) -> None:  # fmt: skip
+    global _WORKER
+    torch.set_num_threads(threads)
+    _WORKER = (_Folds(sequences, configs, folds, seed), tcfg)
+
+
+def _work(job: tuple[int, str]) -> tuple[np.ndarray, int]:
+    if _WORKER is None:  # pragma: no cover - the pool's initializer always ran
+        raise RuntimeError("cv worker used before it was started")
+    return _WORKER[0].run(*job, _WORKER[1])
+
+
 def cross_validate(
     sequences: Sequence[ControlSequence],
     *,
@@ -40,21 +98,48 @@ def cross_validate(
     model_config: ModelConfig | None = None,
     train_config: TrainConfig | None = None,
     progress: bool = False,
+    jobs: int = 1,
 ) -> dict[str, dict[str, float | int]]:
-    """Per variant, the summary of the test errors pooled over the folds."""
+    """Per row of ``variants`` (:data:`ROWS`), the summary of the test errors pooled over the folds
+    (:func:`~telecam.training.evaluate.summarize`), with ``best_epoch_mean``: the mean epoch
+    that model selection kept.
+
+    ``jobs`` > 1 trains that many models at once in worker processes, each with an equal share
+    of this process's torch threads (on a 2-core CPU two one-thread trainings do more than one
+    two-thread training). Each model is seeded by its fold alone, so ``jobs`` changes only the
+    summation order inside the matmuls (float32 round-off).
+    """
+    if jobs < 1:
+        raise ConfigError(f"cv: jobs must be >= 1, got {jobs}")
     base = model_config or ModelConfig()
     tcfg = train_config or TrainConfig(seed=seed)
-    data = TrainingSet.build(sequences, base)  # features do not depend on the variant
-    splits = fold_indices(len(sequences), folds, seed)
-    errors: dict[str, list[np.ndarray]] = {v: [] for v in variants}
-    bar = tqdm(total=folds * len(variants), desc="cv", unit="model", disable=(not progress) or None, leave=False)
-    for k, test in enumerate(splits):
-        train_idx = torch.from_numpy(np.setdiff1d(np.arange(len(sequences)), test))
-        test_set = data.subset(torch.from_numpy(test))
-        for v in variants:
-            cfg = replace(base, variant=v)
-            net = train_network(data.subset(train_idx), cfg, replace(tcfg, seed=tcfg.seed + k))
-            errors[v].append(evaluate_network(net, cfg, test_set, tcfg.bf16))
+    configs = {v: row_config(base, v) for v in variants}
+    if folds < 2 or folds > len(sequences):
+        fold_indices(len(sequences), folds, seed)  # the error
+    jobs_list = [(k, v) for k in range(folds) for v in variants]
+    bar = tqdm(total=len(jobs_list), desc="cv", unit="model", disable=(not progress) or None, leave=False)
+    results: list[tuple[np.ndarray, int]] = []
+    if jobs == 1:
+        plan = _Folds(sequences, configs, folds, seed)
+        for k, v in jobs_list:
+            results.append(plan.run(k, v, tcfg))
             bar.update()
+    else:
+        import multiprocessing
+
+        threads = max(1, torch.get_num_threads() // jobs)
+        init = (list(sequences), configs, folds, seed, tcfg, threads)
+        ctx = multiprocessing.get_context("spawn")
+        with ctx.Pool(min(jobs, len(jobs_list)), initializer=_start_worker, initargs=init) as pool:
+            for r in pool.imap(_work, jobs_list):
+                results.append(r)
+                bar.update()
+            pool.close()  # let the workers exit on their own (terminate() leaks their semaphores)
+            pool.join()
     bar.close()
-    return {v: summarize(np.concatenate(errors[v])) for v in variants}
+    errors: dict[str, list[np.ndarray]] = {v: [] for v in variants}
+    epochs: dict[str, list[int]] = {v: [] for v in variants}
+    for (_, v), (err, epoch) in zip(jobs_list, results, strict=True):
+        errors[v].append(err)
+        epochs[v].append(epoch)
+    return {v: {**summarize(np.concatenate(errors[v])), "best_epoch_mean": float(np.mean(epochs[v]))} for v in variants}

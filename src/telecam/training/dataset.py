@@ -17,7 +17,10 @@ from telecam.model.config import ModelConfig
 from telecam.model.features import encode_candidates, encode_state
 from telecam.training.labels import contrastive_labels
 
-__all__ = ["TrainingSet"]
+__all__ = ["TASK_CODES", "TrainingSet"]
+
+TASK_CODES = {"pick": 0, "place": 1}
+"""``TrainingSet.task``'s codes."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -28,7 +31,8 @@ class TrainingSet:
     features), ``target``/``weight`` ``(S, N)``, ``seen`` ``(S, N)`` bool, ``final_local``
     ``(S, 3)`` (tau_K in the canonical frame, for regression), ``success`` ``(S,)`` bool,
     ``frame`` ``(S, 3, 3)`` the canonical local-to-world rotations, ``final`` ``(S, 3)`` tau_K's
-    world direction; ``directions`` ``(N, 3)`` the world candidate directions.
+    world direction, ``task`` ``(S,)`` 0 pick / 1 place; ``directions`` ``(N, 3)`` the world
+    candidate directions.
     """
 
     state: torch.Tensor
@@ -41,6 +45,7 @@ class TrainingSet:
     success: torch.Tensor
     frame: torch.Tensor
     final: torch.Tensor
+    task: torch.Tensor
     directions: torch.Tensor
 
     def __len__(self) -> int:
@@ -52,7 +57,9 @@ class TrainingSet:
         dirs = cands.directions
         rows = []
         for seq in sequences:
-            enc = encode_state(ManipulationState.of(seq), config.history_s, config.history_steps)
+            enc = encode_state(
+                ManipulationState.of(seq), config.history_s, config.history_steps, config.features, config.ablate
+            )
             lab = contrastive_labels(seq, dirs)
             rows.append(
                 (
@@ -66,6 +73,7 @@ class TrainingSet:
                     seq.success,
                     enc.frame,
                     unit(seq.final_offset),
+                    TASK_CODES[seq.task],
                 )
             )
         if not rows:
@@ -73,6 +81,7 @@ class TrainingSet:
         cols = list(zip(*rows, strict=True))
         t = [torch.from_numpy(np.stack(c)) for c in cols]
         t[7] = torch.tensor(np.asarray(cols[7], dtype=bool))
+        t[10] = torch.tensor(np.asarray(cols[10], dtype=np.int64))
         names = [f for f in cls.__dataclass_fields__ if f != "directions"]
         return cls(**dict(zip(names, t, strict=True)), directions=torch.from_numpy(dirs))
 
@@ -80,3 +89,9 @@ class TrainingSet:
         """The sequences at ``index`` (the candidates are shared)."""
         fields = [f for f in self.__dataclass_fields__ if f != "directions"]
         return TrainingSet(**{f: getattr(self, f)[index] for f in fields}, directions=self.directions)
+
+    def to(self, device: torch.device | str) -> TrainingSet:
+        """The same tensors on ``device`` (itself where they are there already)."""
+        if self.state.device == torch.device(device):
+            return self
+        return TrainingSet(**{f: getattr(self, f).to(device) for f in self.__dataclass_fields__})

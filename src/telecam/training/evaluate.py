@@ -19,19 +19,22 @@ THRESHOLDS_DEG = (10, 20, 30)
 
 @torch.inference_mode()
 def predict_directions(
-    network: nn.Module, config: ModelConfig, data: TrainingSet, bf16: bool = True
+    network: nn.Module, config: ModelConfig, data: TrainingSet, precision: str = "fp32"
 ) -> NDArray[np.float64]:
-    """The predicted view (world unit direction from the target) of every sequence, ``(S, 3)``."""
+    """The predicted view (world unit direction from the target) of every sequence, ``(S, 3)``,
+    by scoring every candidate (``precision`` ``fp32`` or ``bf16``, on the network's device)."""
+    device = next(network.parameters()).device
+    data = data.to(device)
     out = []
     for start in range(0, len(data), 64):
         sl = slice(start, start + 64)
-        with autocast(bf16):
+        with autocast(precision, device):
             if isinstance(network, ViewpointScorer):
                 logits = network(data.state[sl], data.motion[sl], data.candidates[sl]).float()
-                out.append(data.directions[logits.argmax(1)].numpy())
+                out.append(data.directions[logits.argmax(1)].cpu().numpy())
             else:
                 local = network(data.state[sl], data.motion[sl]).double()
-                world = torch.einsum("sij,sj->si", data.frame[sl], local).numpy()
+                world = torch.einsum("sij,sj->si", data.frame[sl], local).cpu().numpy()
                 out.append(config.region.project(world))
     return np.concatenate(out)
 
@@ -55,10 +58,10 @@ def summarize(errors_deg: NDArray[np.float64]) -> dict[str, float | int]:
 
 
 def evaluate_network(
-    network: nn.Module, config: ModelConfig, data: TrainingSet, bf16: bool = True
+    network: nn.Module, config: ModelConfig, data: TrainingSet, precision: str = "fp32"
 ) -> NDArray[np.float64]:
     """Errors in degrees over the successful sequences of ``data``, ``(n_success,)``."""
-    pred = predict_directions(network, config, data, bf16)
-    truth = data.final.numpy()
+    pred = predict_directions(network, config, data, precision)
+    truth = data.final.cpu().numpy()
     cos = np.clip(np.sum(pred * truth, axis=1), -1.0, 1.0)
-    return np.degrees(np.arccos(cos))[data.success.numpy()]
+    return np.degrees(np.arccos(cos))[data.success.cpu().numpy()]

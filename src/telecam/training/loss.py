@@ -2,29 +2,46 @@
 
 from __future__ import annotations
 
+import math
+
 import torch
 from torch.nn import functional
 
-__all__ = ["contrastive_loss", "regression_loss", "sample_candidates"]
+__all__ = ["UNSEEN_SHARE", "contrastive_loss", "regression_loss", "sample_candidates"]
+
+
+UNSEEN_SHARE = 0.25
+"""The least share of a sequence's sampled candidates drawn from its unseen ones (while it has
+that many): with more seen candidates than samples, the 0.3-weighted unseen negatives of Eq. 5
+would otherwise never be trained for that sequence."""
 
 
 def sample_candidates(seen: torch.Tensor, m: int, generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
-    """Pick ``m`` of the ``N`` candidates of each row of ``seen`` ``(B, N)``: the seen ones first
-    (uniformly among them if more than ``m``), the rest uniformly among the unseen.
+    """Pick ``m`` of the ``N`` candidates of each row of ``seen`` ``(B, N)``, stratified: at least
+    ``ceil(UNSEEN_SHARE * m)`` unseen ones (or all of them, if fewer), the seen ones for the rest
+    (all of them, if they fit), more unseen ones if there is room; uniformly within each stratum.
 
-    Returns the indices ``(B, m)`` and each pick's inclusion probability ``(B, m)``.
+    Returns the indices ``(B, m)``, seen ones first, and each pick's inclusion probability
+    ``(B, m)`` (its stratum's share drawn), so that weighting by its inverse keeps the loss an
+    unbiased estimate of Eq. 5's sum over all candidates.
     """
     b, n = seen.shape
     if m >= n:
         idx = torch.arange(n).expand(b, n)
         return idx, torch.ones(b, n)
-    keys = torch.rand(b, n, generator=generator) + seen.float()
-    idx = keys.topk(m, dim=1).indices
-    n_seen = seen.sum(1, keepdim=True).float()
-    p_seen = (m / n_seen.clamp(min=1)).clamp(max=1.0)
-    p_unseen = ((m - n_seen).clamp(min=0) / (n - n_seen).clamp(min=1)).clamp(max=1.0)
-    picked_seen = seen.gather(1, idx)
-    prob = torch.where(picked_seen, p_seen.expand(b, m), p_unseen.expand(b, m))
+    u = torch.rand(b, n, generator=generator)
+    n_seen = seen.sum(1)
+    n_unseen = n - n_seen
+    floor = math.ceil(UNSEEN_SHARE * m)
+    m_unseen = torch.minimum(n_unseen, torch.clamp(m - n_seen, min=floor))
+    m_seen = m - m_unseen  # <= n_seen, since n_seen + n_unseen = n > m
+    rank_seen = torch.where(seen, u, 2.0).argsort(1).argsort(1)
+    rank_unseen = torch.where(seen, 2.0, u).argsort(1).argsort(1)
+    chosen = torch.where(seen, rank_seen < m_seen[:, None], rank_unseen < m_unseen[:, None])
+    idx = (chosen.float() * 2.0 + seen.float() + 0.5 * u).topk(m, dim=1).indices  # the chosen, seen first
+    p_seen = m_seen.float() / n_seen.clamp(min=1).float()
+    p_unseen = m_unseen.float() / n_unseen.clamp(min=1).float()
+    prob = torch.where(seen.gather(1, idx), p_seen[:, None], p_unseen[:, None])
     return idx, prob
 
 

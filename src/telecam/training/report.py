@@ -8,7 +8,7 @@ __all__ = ["LABELS", "format_table"]
 
 LABELS = {
     "regression": "Regression", "contrastive-0s": "Contrastive-0s", "contrastive-2s": "Contrastive-2s",
-    "oracle": "Oracle (ceiling)",
+    "paper": "Paper's inputs", "oracle": "Oracle (ceiling)",
 }  # fmt: skip
 
 

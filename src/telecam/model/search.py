@@ -1,0 +1,116 @@
+"""Coarse-to-fine search over the candidates: score a spread-out subset, then refine around the best.
+
+The predictor's cost is the trunk's two 512 x 512 layers per scored candidate, and a float32
+CPU without AMX has a floor of about 2 ms for all 269 feasible candidates (2 cores). The
+scores vary smoothly over the sphere (a label covers ``D_T`` = 10 deg around a view, about two
+candidate spacings), so most candidates need not be scored to find the best one: the search
+scores a coarse subset (one in eight, spread by farthest-point sampling, about 13 deg apart),
+then every candidate near the ``refine`` best coarse ones, and ranks what it scored: about a
+quarter of the work; the figures for how often it finds the full scan's best view are in docs/model.md
+(``telecam bench predict`` prints them for the model it times).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from telecam.errors import ConfigError
+
+__all__ = ["CoarseToFine", "farthest_points"]
+
+
+def farthest_points(directions: NDArray[np.float64], m: int) -> NDArray[np.intp]:
+    """Indices of ``m`` of the unit ``directions`` ``(N, 3)`` spread by greedy farthest-point
+    sampling from index 0 (deterministic), in the order picked.
+
+    >>> d = np.array([[1.0, 0, 0], [0.99, 0.14, 0], [0, 1.0, 0], [-1.0, 0, 0]])
+    >>> farthest_points(d, 2).tolist()
+    [0, 3]
+    """
+    n = len(directions)
+    if not 1 <= m <= n:
+        raise ConfigError(f"farthest points: need 1 <= m <= {n}, got {m}")
+    picked = np.empty(m, dtype=np.intp)
+    picked[0] = 0
+    nearest = directions @ directions[0]  # the cosine to the nearest picked point
+    for i in range(1, m):
+        picked[i] = int(np.argmin(nearest))
+        nearest = np.maximum(nearest, directions @ directions[picked[i]])
+    return picked
+
+
+@dataclass(frozen=True)
+class CoarseToFine:
+    """The search plan over candidate ``directions`` ``(N, 3)``.
+
+    ``stride``: about one coarse candidate per ``stride`` candidates. ``refine``: how many of the
+    best coarse candidates have their neighbourhood scored. ``reach``: a neighbourhood is every
+    candidate within ``reach`` times the coarse spacing (the largest angle from a candidate to
+    its nearest coarse one). With fewer than ``4 * stride`` candidates, or ``stride`` 1, it scores all.
+
+    >>> from telecam.geometry.candidates import CandidateSet
+    >>> plan = CoarseToFine(CandidateSet().directions)
+    >>> len(plan.coarse), len(plan.directions)
+    (34, 269)
+    >>> z = -np.linalg.norm(plan.directions - plan.directions[100], axis=1)  # a smooth score
+    >>> int(plan.best(lambda idx: z[idx], top_k=1)[0][0])
+    100
+    """
+
+    directions: NDArray[np.float64]
+    stride: int = 8
+    refine: int = 3
+    reach: float = 1.25
+    coarse: NDArray[np.intp] = field(init=False, repr=False)
+    neighbours: tuple[NDArray[np.intp], ...] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        d = np.asarray(self.directions, dtype=np.float64)
+        if d.ndim != 2 or d.shape[1] != 3 or len(d) < 1:
+            raise ConfigError(f"coarse-to-fine: directions must be (N, 3), got {d.shape}")
+        if self.stride < 1 or self.refine < 1 or not self.reach > 0:
+            raise ConfigError(
+                "coarse-to-fine: need stride >= 1, refine >= 1, reach > 0; "
+                f"got {self.stride}, {self.refine}, {self.reach}"
+            )
+        object.__setattr__(self, "directions", d)
+        n = len(d)
+        if self.stride == 1 or n < 4 * self.stride:
+            coarse = np.arange(n, dtype=np.intp)
+            neighbours: tuple[NDArray[np.intp], ...] = tuple(np.zeros(0, dtype=np.intp) for _ in range(n))
+        else:
+            coarse = np.sort(farthest_points(d, -(-n // self.stride)))
+            cos = np.clip(d @ d[coarse].T, -1.0, 1.0)  # (N, M)
+            spacing = float(np.arccos(cos.max(axis=1)).max())
+            near = np.arccos(cos) <= self.reach * spacing
+            near[coarse, :] = False  # the coarse ones are scored already
+            neighbours = tuple(np.flatnonzero(near[:, j]) for j in range(len(coarse)))
+        object.__setattr__(self, "coarse", coarse)
+        object.__setattr__(self, "neighbours", neighbours)
+
+    @property
+    def exhaustive(self) -> bool:
+        """Whether the coarse set is every candidate (the search is a full scan)."""
+        return len(self.coarse) == len(self.directions)
+
+    def best(
+        self, score: Callable[[NDArray[np.intp]], NDArray[np.floating]], top_k: int = 1
+    ) -> tuple[NDArray[np.intp], NDArray[np.float64], int]:
+        """The ``top_k`` best candidates found, best first: their indices, their scores and how
+        many candidates were scored. ``score(idx)`` returns the scores ``(len(idx),)`` of the
+        candidates ``idx``, higher better."""
+        z_coarse = np.asarray(score(self.coarse), dtype=np.float64)
+        if self.exhaustive:
+            idx, z = self.coarse, z_coarse
+        else:
+            top = np.argpartition(-z_coarse, self.refine - 1)[: self.refine] if self.refine < len(z_coarse) else ()
+            extra = np.unique(np.concatenate([self.neighbours[j] for j in top]))
+            idx = np.concatenate([self.coarse, extra])
+            z = np.concatenate([z_coarse, np.asarray(score(extra), dtype=np.float64)]) if len(extra) else z_coarse
+        k = max(1, min(int(top_k), len(idx)))
+        order = np.argsort(-z, kind="stable")[:k]
+        return idx[order], z[order], len(idx)
