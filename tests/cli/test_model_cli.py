@@ -89,6 +89,26 @@ def test_bad_precision_and_inputs_are_one_line_errors(
     assert e.value.code == 2 and message in capsys.readouterr().err
 
 
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--validation", "0.6"], "validation must be a share in [0, 0.5), got 0.6"),
+        (["--patience", "-1"], "patience must be >= 0 epochs, got -1"),
+        (["--jobs", "0"], "--jobs must be >= 1, got 0"),
+        (["--candidates", "1"], "candidates >= 2"),
+        (["--weight-decay", "nan"], "weight_decay must be finite"),
+        (["--fp32", "--precision", "bf16"], "--fp32 and --precision bf16 disagree"),
+        (["--features", "paper", "--ablate", "yaw"], "--ablate applies to the telecam inputs only"),
+    ],
+)
+def test_bad_training_settings_are_one_line_errors(
+    data: Path, argv: list[str], message: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["cv", "--data", str(data), "--folds", "2", *FAST, *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1 and "Traceback" not in err
+
+
 def test_predict_in_int8_and_full_search(model: Path, data: Path, capsys: pytest.CaptureFixture[str]) -> None:
     for argv in (["--precision", "int8"], ["--search", "full"]):
         assert main(["predict", "--model", str(model), "--data", str(data), *argv]) == 0

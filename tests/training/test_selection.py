@@ -33,7 +33,7 @@ def test_the_split_is_stratified_disjoint_and_seeded() -> None:
     for t in (0, 1):
         for s in (False, True):
             stratum = int(((task == t) & (ok == s)).sum())
-            assert int(((task[held] == t) & (ok[held] == s)).sum()) == round(0.15 * stratum)
+            assert int(((task[held] == t) & (ok[held] == s)).sum()) == int(np.floor(0.15 * stratum + 0.5))
     assert np.array_equal(held, validation_split(task, ok, 0.15, seed=3)[1])
     assert not np.array_equal(held, validation_split(task, ok, 0.15, seed=4)[1])
     assert len(validation_split(task[:MIN_VALIDATION], ok[:MIN_VALIDATION], 0.15, seed=0)[1]) == 0
@@ -62,7 +62,10 @@ def test_refit_trains_on_everything_for_the_chosen_epochs(data: TrainingSet) -> 
     assert result.info()["refit"] is True and result.train_sequences == len(data)
     # bit for bit: a plain run on every sequence for the chosen epochs, on the 5-epoch schedule
     plain = _planned(data, cfg, result.best_epoch)
-    assert all(torch.equal(a, b) for a, b in zip(result.network.state_dict().values(), plain.state_dict().values()))
+    assert all(
+        torch.equal(a, b)
+        for a, b in zip(result.network.state_dict().values(), plain.state_dict().values(), strict=True)
+    )
 
 
 def _planned(data: TrainingSet, cfg: TrainConfig, epochs: int) -> torch.nn.Module:
@@ -75,10 +78,10 @@ def _planned(data: TrainingSet, cfg: TrainConfig, epochs: int) -> torch.nn.Modul
 
 
 def test_early_stopping_and_no_split(data: TrainingSet) -> None:
-    cfg = TrainConfig(epochs=30, patience=1, lr=0.05, lr_final=0.05, progress=False)
+    # a learning rate too small to change anything: no epoch beats the first, so it stops at the second
+    cfg = TrainConfig(epochs=30, patience=1, lr=1e-12, lr_final=1e-12, progress=False, refit=False)
     result = train_model(data, SMALL, cfg)
-    if result.stopped_early:
-        assert len(result.curve) - result.best_epoch == 1
+    assert result.stopped_early and len(result.curve) == 2 and result.best_epoch == 1
     none = train_model(data, SMALL, replace(cfg, validation=0.0, epochs=2))
     assert none.validation_sequences == 0 and none.best_epoch == 2 and np.isnan(none.curve[0].val_loss)
     assert none.info()["refit"] is False
@@ -90,12 +93,15 @@ def test_regression_selects_on_its_own_measure(data: TrainingSet) -> None:
 
 
 def test_cv_has_the_papers_row_and_the_kept_epochs() -> None:
-    seqs = generate(40, seed=1)
-    rows = cross_validate(
-        seqs, folds=2, variants=["contrastive-2s", "paper"], model_config=SMALL,
-        train_config=TrainConfig(epochs=2, progress=False),
-    )  # fmt: skip
+    seqs = generate(90, seed=1)  # 60 training sequences a fold: 9 held out
+    tcfg = TrainConfig(epochs=3, progress=False)
+    rows = cross_validate(seqs, folds=3, variants=["contrastive-2s", "paper"], model_config=SMALL, train_config=tcfg)
     assert set(rows) == {"contrastive-2s", "paper"}
-    assert all(1 <= r["best_epoch_mean"] <= 2 and r["n"] > 0 for r in rows.values())
+    assert all(1 <= r["best_epoch_mean"] <= 3 and r["n"] > 0 for r in rows.values())
+    # two worker processes give the same table (to float32 round-off in the matmuls)
+    parallel = cross_validate(seqs, folds=3, variants=["paper"], model_config=SMALL, train_config=tcfg, jobs=2)
+    assert parallel["paper"]["n"] == rows["paper"]["n"]
+    assert parallel["paper"]["best_epoch_mean"] == rows["paper"]["best_epoch_mean"]
+    assert parallel["paper"]["mean_deg"] == pytest.approx(rows["paper"]["mean_deg"], abs=1.0)
     with pytest.raises(UnknownChoiceError, match="unknown cv row 'nope'"):
         cross_validate(seqs, folds=2, variants=["nope"])

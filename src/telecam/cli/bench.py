@@ -6,8 +6,7 @@ import argparse
 import json
 
 from telecam.model.precision import PRECISIONS
-
-SEARCHES = ("coarse", "full")
+from telecam.model.search import SEARCHES
 
 __all__ = ["register"]
 

@@ -8,14 +8,24 @@ import sys
 from dataclasses import replace
 from typing import Any
 
+from telecam.cli.options import (
+    cpu_summary,
+    cv_jobs,
+    device_name,
+    input_args,
+    model_config,
+    precision_args,
+    train_args,
+    train_config,
+)  # fmt: skip
 from telecam.data.jsonl import read_sequences
 from telecam.data.record import ControlSequence
 from telecam.data.state import ManipulationState
 from telecam.errors import DataError
-from telecam.model.config import VARIANTS, ModelConfig
-from telecam.model.features import ABLATIONS, LAYOUTS
-from telecam.model.precision import DEVICES, PRECISIONS, TRAIN_PRECISIONS
-from telecam.training.config import ROWS, SELECTIONS, TrainConfig
+from telecam.model.config import VARIANTS
+from telecam.model.precision import PRECISIONS
+from telecam.model.search import SEARCHES
+from telecam.training.config import ROWS
 
 __all__ = ["load_sequences", "register"]
 
@@ -37,84 +47,13 @@ def _data_args(p: argparse.ArgumentParser, required: bool = True) -> None:
     )
 
 
-def _train_args(p: argparse.ArgumentParser) -> None:
-    d = TrainConfig()
-    p.add_argument("--epochs", type=int, default=d.epochs, help=f"most epochs (default {d.epochs})")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--batch-size", type=int, default=d.batch_size, help="sequences per step")
-    p.add_argument("--candidates", type=int, default=d.candidates, help="sampled candidates per sequence and step")
-    p.add_argument("--lr", type=float, default=d.lr)
-    p.add_argument("--weight-decay", type=float, default=d.weight_decay, help="Adam's weight decay")
-    p.add_argument(
-        "--validation",
-        type=float,
-        default=d.validation,
-        help=f"share of the training sequences held out to pick the epoch (default {d.validation}; 0: none)",
-    )
-    p.add_argument(
-        "--patience",
-        type=int,
-        default=d.patience,
-        help=f"stop after this many epochs without a better held-out measure (default {d.patience}; 0: never)",
-    )
-    p.add_argument("--select", choices=SELECTIONS, default=d.select, help="held-out measure that picks the epoch")
-    p.add_argument(
-        "--no-refit",
-        action="store_true",
-        help="keep the chosen epoch's weights instead of training again on every sequence for that long",
-    )
-    _precision_args(p, TRAIN_PRECISIONS)
-    p.add_argument("--fp32", action="store_true", help="the same as --precision fp32")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-
-
-def _input_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--features",
-        choices=LAYOUTS,
-        default="telecam",
-        help="input layout: telecam's (default) or exactly the paper's state and candidates",
-    )
-    p.add_argument(
-        "--ablate",
-        nargs="+",
-        choices=ABLATIONS,
-        default=[],
-        metavar="FEATURE",
-        help=f"engineered features to leave out (telecam layout): {', '.join(ABLATIONS)}",
-    )
-
-
-def _model_config(args: argparse.Namespace, variant: str = "contrastive-2s") -> ModelConfig:
-    return ModelConfig(variant=variant, features=args.features, ablate=tuple(args.ablate))
-
-
-def _precision_args(p: argparse.ArgumentParser, precisions: tuple[str, ...]) -> None:
-    p.add_argument(
-        "--precision",
-        choices=precisions,
-        default="auto",
-        help="auto: bfloat16 where the CPU has it natively (AMX, AVX512_BF16), else float32",
-    )
-    p.add_argument("--device", choices=DEVICES, default="auto", help="auto: CUDA when present, else the CPU")
-
-
-def _train_config(args: argparse.Namespace) -> TrainConfig:
-    return TrainConfig(
-        epochs=args.epochs, batch_size=args.batch_size, candidates=args.candidates, lr=args.lr,
-        lr_final=min(TrainConfig().lr_final, args.lr), weight_decay=args.weight_decay, validation=args.validation,
-        patience=args.patience, select=args.select, refit=not args.no_refit, seed=args.seed,
-        precision="fp32" if args.fp32 else args.precision, device=args.device, progress=not args.quiet,
-    )  # fmt: skip
-
-
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("train", help="train a viewpoint prediction model")
     _data_args(p, required=False)
     p.add_argument("--db", metavar="FILE", help="train on the records of a station database instead of --data")
     p.add_argument("--variant", choices=VARIANTS, default="contrastive-2s")
-    _input_args(p)
-    _train_args(p)
+    input_args(p)
+    train_args(p)
     p.add_argument("--out", required=True, metavar="DIR", help="checkpoint folder to write")
     p.set_defaults(func=cmd_train)
 
@@ -133,7 +72,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=None,
         help="models trained at once, in worker processes (default: one per 2 cores, at most 2)",
     )
-    _train_args(p)
+    train_args(p)
     p.add_argument(
         "--variants",
         nargs="+",
@@ -141,18 +80,23 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=list(ROWS),
         help="rows to compare (default all; paper: Contrastive-2s on exactly the paper's inputs)",
     )
-    _input_args(p)
+    input_args(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_cv)
 
     p = sub.add_parser("predict", help="the best views for each record's state, one JSON line per record")
     p.add_argument("--model", required=True, metavar="DIR")
     _data_args(p)
-    p.add_argument("--top-k", type=int, default=1)
-    _precision_args(p, PRECISIONS)
+    p.add_argument(
+        "--top-k",
+        type=int,
+        default=1,
+        help="views per record; past the best, the coarse search ranks what it scored (--search full: exact)",
+    )
+    precision_args(p, PRECISIONS)
     p.add_argument(
         "--search",
-        choices=("coarse", "full"),
+        choices=SEARCHES,
         default="coarse",
         help="coarse: score a spread subset, then refine around the best (default); full: every candidate",
     )
@@ -182,19 +126,19 @@ def cmd_train(args: argparse.Namespace) -> int:
     from telecam.training.loop import train_model
 
     seqs = _records(args)
-    tcfg = _train_config(args)
-    mcfg = _model_config(args, args.variant)
+    tcfg = train_config(args)
+    mcfg = model_config(args, args.variant)
     distributed.start_distributed()
     try:
         rank, world = distributed.rank_and_world()
         if rank == 0 and tcfg.progress:
-            print(describe(tcfg.precision, _device(tcfg.device), training=True), file=sys.stderr)
+            print(describe(tcfg.precision, device_name(tcfg.device), training=True), file=sys.stderr)
         result = train_model(TrainingSet.build(seqs, mcfg), mcfg, replace(tcfg, progress=tcfg.progress and rank == 0))
         agree = distributed.replicas_agree(result.network)
         if rank == 0:
             info = {"train": tcfg.to_json(), "sequences": len(seqs), "data": args.data or args.db, "version": 0,
                     "world_size": world, "replicas_agree": agree, "training": result.info(),
-                    "cpu": _cpu_summary()}  # fmt: skip
+                    "cpu": cpu_summary()}  # fmt: skip
             out = save_checkpoint(args.out, result.network, mcfg, info)
             held = result.validation_sequences
             chosen = (f"epoch {result.best_epoch} of {len(result.curve)} run, chosen on {held} held-out sequences"
@@ -204,29 +148,6 @@ def cmd_train(args: argparse.Namespace) -> int:
     finally:
         distributed.finish_distributed()
     return 0
-
-
-def _cv_jobs(jobs: int | None) -> int:
-
-    from telecam.errors import ConfigError
-
-    if jobs is None:
-        return 1
-    if jobs < 1:
-        raise ConfigError(f"--jobs must be >= 1, got {jobs}")
-    return jobs
-
-
-def _device(device: str) -> str:
-    from telecam.model.precision import resolve_device
-
-    return str(resolve_device(device))
-
-
-def _cpu_summary() -> str:
-    from telecam.model.precision import cpu_capability
-
-    return cpu_capability().summary()
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
@@ -262,13 +183,13 @@ def cmd_cv(args: argparse.Namespace) -> int:
     from telecam.training.cv import cross_validate
 
     seqs = load_sequences(args.data, args.skip_invalid)
-    tcfg = replace(_train_config(args), progress=False)
+    tcfg = replace(train_config(args), progress=False)
     if not args.quiet:
-        print(describe(tcfg.precision, _device(tcfg.device), training=True), file=sys.stderr)
+        print(describe(tcfg.precision, device_name(tcfg.device), training=True), file=sys.stderr)
     start = time.perf_counter()
     result: dict[str, Any] = cross_validate(seqs, folds=args.folds, seed=args.seed, variants=args.variants,
-                                            model_config=_model_config(args), train_config=tcfg,
-                                            progress=not args.quiet, jobs=_cv_jobs(args.jobs))  # fmt: skip
+                                            model_config=model_config(args), train_config=tcfg,
+                                            progress=not args.quiet, jobs=cv_jobs(args.jobs))  # fmt: skip
     seconds = time.perf_counter() - start
     if args.json:
         print(json.dumps(result))
@@ -282,7 +203,8 @@ def cmd_cv(args: argparse.Namespace) -> int:
 def cmd_predict(args: argparse.Namespace) -> int:
     from telecam.model.predictor import ViewpointPredictor
 
-    predictor = ViewpointPredictor.load(args.model, precision=args.precision, search=args.search, device=args.device)
+    device = "cpu" if args.precision == "int8" else args.device  # int8 runs on the CPU
+    predictor = ViewpointPredictor.load(args.model, precision=args.precision, search=args.search, device=device)
     if args.top_k < 1:
         raise DataError(f"--top-k must be >= 1, got {args.top_k}")
     for seq in load_sequences(args.data, args.skip_invalid):

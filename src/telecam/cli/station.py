@@ -38,7 +38,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--swap-every", type=int, default=d.swap_every, metavar="N",
                    help="recorded interactions between swaps of the serving model's weights")  # fmt: skip
     p.add_argument("--no-train", action="store_true", help="no online training (the serving model stays)")
-    p.add_argument("--train-epochs", type=int, default=d.train_epochs, help="epochs per online training round")
+    p.add_argument(
+        "--train-epochs",
+        type=int,
+        default=d.train_epochs,
+        help="most epochs per online training round (model selection picks fewer)",
+    )
     p.add_argument(
         "--precision",
         choices=PRECISIONS,

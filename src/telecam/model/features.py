@@ -1,9 +1,9 @@
 """The model's inputs: the state and the candidates in the target's canonical local frame.
 
-All inputs are expressed in the target frame chosen by
+All inputs but the ``world`` ones are expressed in the target frame chosen by
 :func:`telecam.geometry.symmetry.canonical_frame` (the equivalent frame in which the
-current view's azimuth lies in ``[-pi/n, pi/n)``), so symmetric states share inputs and
-a prediction needs one pass. Scales make every feature O(1).
+current view's azimuth lies in ``[-pi/n, pi/n)``), so a prediction needs one pass and states that
+differ by a turn of a symmetric target share their target-frame inputs. Scales make every feature O(1).
 
 State features (``STATE_DIM``): current view direction (3), radius offset (1); gripper
 position relative to the target (3, per ``POSITION_SCALE_M``); the horizontal offset from
@@ -54,7 +54,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from telecam.data.state import ManipulationState
-from telecam.errors import UnknownChoiceError
+from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.geometry.rotations import quat_to_matrix, quat_to_yaw
 from telecam.geometry.spherical import DEFAULT_RADIUS_M, wrap_angle
 from telecam.geometry.symmetry import canonical_frame
@@ -109,7 +109,7 @@ def check_inputs(layout: str, ablate: tuple[str, ...]) -> None:
         if a not in ABLATIONS:
             raise UnknownChoiceError("ablation", a, ABLATIONS)
     if ablate and layout != "telecam":
-        raise UnknownChoiceError("input layout for ablations", layout, ["telecam"])
+        raise ConfigError(f"--ablate applies to the telecam inputs only, not to --features {layout}")
 
 
 def input_dims(layout: str = "telecam", ablate: tuple[str, ...] = ()) -> tuple[int, int, int]:

@@ -193,6 +193,8 @@ def resolve_precision(precision: str, device: torch.device | str = "cpu", *, tra
     dev = torch.device(device)
     if precision == "int8" and dev.type != "cpu":
         raise ConfigError(f"--precision int8 runs on the CPU only, not on {dev.type}; use auto, fp32 or bf16")
+    if precision == "int8" and not cpu_capability().int8:
+        raise ConfigError("--precision int8: this PyTorch has no working dynamic quantisation; use auto, fp32 or bf16")
     if precision != "auto":
         return precision
     if dev.type == "cuda":

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable
 from pathlib import Path
 
@@ -22,12 +23,9 @@ from telecam.model.network import StateShare, ViewpointScorer
 from telecam.model.packed import PackedLinear, PackedMLP
 from telecam.model.precision import resolve_device, resolve_precision
 from telecam.model.quantized import quantize_mlp
-from telecam.model.search import CoarseToFine
+from telecam.model.search import SEARCHES, CoarseToFine
 
 __all__ = ["SEARCHES", "ViewpointPredictor"]
-
-SEARCHES = ("coarse", "full")
-"""``coarse``: coarse-to-fine (:mod:`telecam.model.search`); ``full``: score every candidate."""
 
 
 class ViewpointPredictor:
@@ -63,22 +61,23 @@ class ViewpointPredictor:
         self.candidates = CandidateSet(config.n_sphere, config.region)
         self._dirs = self.candidates.directions
         self.plan = CoarseToFine(self._dirs) if search == "coarse" else CoarseToFine(self._dirs, stride=1)
-        self.network = network.float().eval().to("cpu")  # the state's share runs on the CPU
+        # a float32 CPU copy: the caller's network is left as it is (the state's share runs on the CPU)
+        self.network = copy.deepcopy(network).float().eval().to("cpu")
         self._scorer = isinstance(network, ViewpointScorer)
-        if isinstance(network, ViewpointScorer):
-            self._candidate_dim = network.candidate_dim
-            self._state_share = StateShare(network)
-            self._build_layers(network)
+        if isinstance(self.network, ViewpointScorer):
+            self._candidate_dim = self.network.candidate_dim
+            self._state_share = StateShare(self.network)
+            self._build_layers(self.network)
 
     def _build_layers(self, network: ViewpointScorer) -> None:
         """The per-candidate layers, which hold nearly all the work, in the chosen precision; the
         state's share (E and the state's part of the first layer, once per request) in float32."""
         n = len(self.candidates)
         if self.device.type == "cuda":
-            dev_net = network.to(self.device)
             dtype = torch.bfloat16 if self.precision == "bf16" else torch.float32
-            self._first = lambda c, bias: torch.relu(dev_net.candidate_in(c.to(self.device, dtype)) + bias.to(dtype))
-            trunk = dev_net.trunk.to(dtype)
+            first = copy.deepcopy(network.candidate_in).to(self.device, dtype)
+            trunk = copy.deepcopy(network.trunk).to(self.device, dtype)
+            self._first = lambda c, bias: torch.relu(first(c.to(self.device, dtype)) + bias.to(self.device, dtype))
             self._trunk = lambda h: trunk(h.to(dtype))
             return
         if self.precision == "int8":
@@ -157,7 +156,10 @@ class ViewpointPredictor:
         return order, z[order], len(z)
 
     def predict(self, state: ManipulationState, top_k: int = 1) -> list[ScoredView]:
-        """The ``top_k`` best feasible views, best first."""
+        """The ``top_k`` best feasible views, best first. With the ``coarse`` search, the best
+        is the full scan's (docs/model.md) and the rest are the best of what it scored: the
+        refined neighbourhoods, then the coarse set (about 13 deg apart, which is what distinct
+        alternatives need); ``search="full"`` for the exact top-k of every candidate."""
         best, z, _ = self.best(state, top_k)
         p = self._probability(z)
         r = self.config.region.radius

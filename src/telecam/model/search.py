@@ -20,7 +20,10 @@ from numpy.typing import NDArray
 
 from telecam.errors import ConfigError
 
-__all__ = ["CoarseToFine", "farthest_points"]
+__all__ = ["SEARCHES", "CoarseToFine", "farthest_points"]
+
+SEARCHES = ("coarse", "full")
+"""How a predictor finds its best views: ``coarse`` (:class:`CoarseToFine`) or ``full`` (every candidate)."""
 
 
 def farthest_points(directions: NDArray[np.float64], m: int) -> NDArray[np.intp]:
@@ -43,7 +46,7 @@ def farthest_points(directions: NDArray[np.float64], m: int) -> NDArray[np.intp]
     return picked
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class CoarseToFine:
     """The search plan over candidate ``directions`` ``(N, 3)``.
 
@@ -107,7 +110,10 @@ class CoarseToFine:
         if self.exhaustive:
             idx, z = self.coarse, z_coarse
         else:
-            top = np.argpartition(-z_coarse, self.refine - 1)[: self.refine] if self.refine < len(z_coarse) else ()
+            if self.refine < len(z_coarse):
+                top = np.argpartition(-z_coarse, self.refine - 1)[: self.refine]
+            else:
+                top = np.arange(len(z_coarse))
             extra = np.unique(np.concatenate([self.neighbours[j] for j in top]))
             idx = np.concatenate([self.coarse, extra])
             z = np.concatenate([z_coarse, np.asarray(score(extra), dtype=np.float64)]) if len(extra) else z_coarse

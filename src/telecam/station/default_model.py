@@ -91,7 +91,7 @@ def ensure_default_model(
     from telecam.model.checkpoint import save_checkpoint
     from telecam.model.config import ModelConfig
     from telecam.model.features import FEATURES_VERSION
-    from telecam.model.precision import describe
+    from telecam.model.precision import describe, resolve_device
     from telecam.operators import OPERATORS_VERSION
     from telecam.operators.catalogue import iter_operator
     from telecam.training.config import TrainConfig
@@ -111,7 +111,8 @@ def ensure_default_model(
         return target
     r = {**DEFAULT_RECIPE, **(recipe or {})}
     tcfg = TrainConfig(seed=int(str(r["seed"])), progress=False, **_train_overrides(extra_train_args))
-    say(f"making the default model in {target} (once; {describe(tcfg.precision, 'cpu', training=True)}):")
+    device = str(resolve_device(tcfg.device))
+    say(f"making the default model in {target} (once; {describe(tcfg.precision, device, training=True)}):")
     say(f"  {reproduce_command(target, recipe)}{' ' + shlex.join(extra_train_args) if extra_train_args else ''}")
     # made in place; recipe.json, written last, marks the folder complete (an interrupted run is redone)
     target.mkdir(parents=True, exist_ok=True)
@@ -146,9 +147,13 @@ def _progress(say: Callable[[str], None]) -> Callable[[Any, int], None]:
     """Say each epoch's held-out error and the time left if every epoch were run (early
     stopping usually ends sooner)."""
 
+    last = [0.0]  # when the previous epoch ended, seconds
+
     def on_epoch(record: Any, epochs: int) -> None:
-        left = record.seconds / record.epoch * (epochs - record.epoch)
+        left = (record.seconds - last[0]) * (epochs - record.epoch)  # at the last epoch's pace
+        last[0] = record.seconds
         err = "" if record.val_error_deg != record.val_error_deg else f", held-out error {record.val_error_deg:.1f} deg"
-        say(f"  epoch {record.epoch}/{epochs}: {record.seconds:.1f} s{err}; at most {left:.0f} s left")
+        what = "epoch" if record.run == "train" else "again on every sequence: epoch"
+        say(f"  {what} {record.epoch}/{epochs}: {record.seconds:.1f} s{err}; at most {left:.0f} s left")
 
     return on_epoch

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -53,16 +54,16 @@ class TrainConfig:
     progress: bool = True
 
     def __post_init__(self) -> None:
-        if self.epochs < 1 or self.batch_size < 1 or self.candidates < 1:
+        if self.epochs < 1 or self.batch_size < 1 or self.candidates < 2:
             raise ConfigError(
-                "epochs, batch_size and candidates must be >= 1, "
+                "epochs and batch_size must be >= 1 and candidates >= 2 (a seen and an unseen one), "
                 f"got {self.epochs}, {self.batch_size}, {self.candidates}"
             )
-        if not (self.lr > 0 and 0 < self.lr_final <= self.lr):
-            raise ConfigError(f"need 0 < lr_final <= lr, got lr={self.lr}, lr_final={self.lr_final}")
-        if self.weight_decay < 0:
-            raise ConfigError(f"weight_decay must be >= 0, got {self.weight_decay}")
-        if not 0.0 <= self.validation < 0.5:
+        if not (math.isfinite(self.lr) and self.lr > 0 and 0 < self.lr_final <= self.lr):
+            raise ConfigError(f"need 0 < lr_final <= lr, both finite, got lr={self.lr}, lr_final={self.lr_final}")
+        if not (math.isfinite(self.weight_decay) and self.weight_decay >= 0):
+            raise ConfigError(f"weight_decay must be finite and >= 0, got {self.weight_decay}")
+        if not (math.isfinite(self.validation) and 0.0 <= self.validation < 0.5):
             raise ConfigError(f"validation must be a share in [0, 0.5), got {self.validation}")
         if self.patience < 0:
             raise ConfigError(f"patience must be >= 0 epochs, got {self.patience}")

@@ -14,13 +14,13 @@ from telecam.errors import DataError
 from telecam.geometry.candidates import CandidateSet
 from telecam.geometry.spherical import unit
 from telecam.model.config import ModelConfig
-from telecam.model.features import encode_candidates, encode_state
+from telecam.model.features import TASK_INDEX, encode_candidates, encode_state
 from telecam.training.labels import contrastive_labels
 
 __all__ = ["TASK_CODES", "TrainingSet"]
 
-TASK_CODES = {"pick": 0, "place": 1}
-"""``TrainingSet.task``'s codes."""
+TASK_CODES = TASK_INDEX
+"""``TrainingSet.task``'s codes (the features' task index)."""
 
 
 @dataclass(frozen=True, eq=False)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import copy
 import math
+import os
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
@@ -44,9 +45,15 @@ class EpochRecord:
     val_loss: float
     val_error_deg: float
     seconds: float
+    run: str = "train"
+    """``train`` (the run that picks the epoch) or ``refit`` (the run on every sequence)."""
 
-    def to_json(self) -> dict[str, float | int]:
-        return {k: (round(v, 6) if isinstance(v, float) else v) for k, v in self.__dict__.items()}
+    def to_json(self) -> dict[str, float | int | None]:
+        """Plain JSON (NaN, where nothing was held out, as null)."""
+        return {
+            k: (None if isinstance(v, float) and not math.isfinite(v) else round(v, 6) if isinstance(v, float) else v)
+            for k, v in self.__dict__.items()
+        }
 
 
 @dataclass(frozen=True)
@@ -123,7 +130,8 @@ def _fit(
     network.to(device)
     model: nn.Module = network
     if world > 1:
-        model = nn.parallel.DistributedDataParallel(network)
+        ids = [device.index] if device.type == "cuda" else None
+        model = nn.parallel.DistributedDataParallel(network, device_ids=ids)
     opt = torch.optim.Adam(
         model.parameters(), lr=config.lr, weight_decay=config.weight_decay, fused=device.type in ("cpu", "cuda")
     )
@@ -167,14 +175,15 @@ def _fit(
             with autocast(precision, device):
                 val_loss, val_error = validation_measures(network, held)
         record = EpochRecord(epoch + 1, total_loss / max(count, 1), val_loss, val_error,
-                             time.perf_counter() - start_time)  # fmt: skip
+                             time.perf_counter() - start_time, label)  # fmt: skip
         curve.append(record)
         if on_epoch is not None and rank == 0:
             on_epoch(record, epochs)
         bar.set_postfix(loss=f"{record.train_loss:.4f}", val=f"{record.val_error_deg:.1f}deg")
         if held is None:
             continue
-        measure = val_loss if config.select == "loss" else val_error
+        measure = val_loss if config.select == "loss" or not math.isfinite(val_error) else val_error
+        measure = measure if math.isfinite(measure) else math.inf  # a NaN never wins, nor blocks a later epoch
         if best is None or measure < best[0]:
             best = (measure, epoch + 1, copy.deepcopy(network.state_dict()))
         elif config.patience and epoch + 1 - best[1] >= config.patience:
@@ -209,6 +218,9 @@ def train_model(
     """
     start_time = time.perf_counter()
     device = resolve_device(config.device)
+    if device.type == "cuda" and rank_and_world()[1] > 1:  # one GPU per torchrun rank
+        device = torch.device("cuda", int(os.environ.get("LOCAL_RANK", "0")))
+        torch.cuda.set_device(device)
     precision = resolve_precision(config.precision, device, training=True)
     if not model_config.contrastive:
         data = data.subset(torch.nonzero(data.success).squeeze(1))

@@ -29,8 +29,9 @@ MIN_VALIDATION = 8
 
 def validation_split(task: np.ndarray, success: np.ndarray, share: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """Indices ``(train, held_out)`` (sorted) of ``S`` sequences with ``task`` ``(S,)`` ints and
-    ``success`` ``(S,)`` bools: ``round(share * size)`` of each (task, success) stratum held out,
-    seeded. No split (everything trains) when it would hold out fewer than :data:`MIN_VALIDATION`.
+    ``success`` ``(S,)`` bools: a ``share`` of each (task, success) stratum held out,
+    seeded (``floor(share * size + 0.5)``: halves round up). No split (everything trains) when it
+    would hold out fewer than :data:`MIN_VALIDATION`.
 
     >>> task, ok = np.array([0] * 60 + [1] * 40), np.array([True, False] * 50)
     >>> train, held = validation_split(task, ok, 0.2, seed=0)
