@@ -18,7 +18,8 @@ from telecam.model.config import ModelConfig
 from telecam.operators import generate
 from telecam.station.default_model import RECIPE_FILE, ensure_default_model, recipe_commands, reproduce_command
 from telecam.station.service import load_predictor
-from telecam.station.trainer import OnlineTrainer, TrainerSettings, latest_checkpoint
+from telecam.station.supervisor import OnlineTrainer
+from telecam.station.trainer import TrainerSettings, latest_checkpoint
 from tests.station.station_helpers import TINY_CONFIG
 
 

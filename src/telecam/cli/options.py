@@ -96,7 +96,9 @@ def precision_of(args: argparse.Namespace) -> str:
 def cv_jobs(jobs: int | None) -> int:
 
     if jobs is None:  # two one-thread trainings do more than one two-thread training (docs/model.md)
-        return min(2, os.cpu_count() or 1)
+        threads = os.environ.get("OMP_NUM_THREADS", "")
+        cores = int(threads) if threads.isdigit() and int(threads) > 0 else (os.cpu_count() or 1)
+        return min(2, cores)
     if jobs < 1:
         raise ConfigError(f"--jobs must be >= 1, got {jobs}")
     return jobs

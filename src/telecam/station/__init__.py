@@ -21,7 +21,8 @@ if TYPE_CHECKING:
     from telecam.station.service import Station
     from telecam.station.serving import ServingModel, VersionedPredictor
     from telecam.station.session import Session
-    from telecam.station.trainer import OnlineTrainer, TrainerSettings, latest_checkpoint
+    from telecam.station.supervisor import OnlineTrainer
+    from telecam.station.trainer import TrainerSettings, latest_checkpoint
 
 _WHERE = {
     "create_app": "app",
@@ -44,7 +45,7 @@ _WHERE = {
     "ServingModel": "serving",
     "VersionedPredictor": "serving",
     "Session": "session",
-    "OnlineTrainer": "trainer",
+    "OnlineTrainer": "supervisor",
     "TrainerSettings": "trainer",
     "latest_checkpoint": "trainer",
 }

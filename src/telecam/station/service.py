@@ -26,7 +26,8 @@ from telecam.station.serving import ServingModel
 from telecam.station.session import Session
 from telecam.station.sessions import SessionHandle, SessionRegistry, new_handle
 from telecam.station.streaming import Outbox, RateMeter
-from telecam.station.trainer import OnlineTrainer, TrainerSettings, latest_checkpoint, next_version
+from telecam.station.supervisor import OnlineTrainer
+from telecam.station.trainer import TrainerSettings, latest_checkpoint, next_version
 
 if TYPE_CHECKING:
     from telecam.station.study_desk import StudyDesk
@@ -184,6 +185,10 @@ class Station:
             if version is not None:
                 for h in self.registry.handles():
                     h.outbox.post({"type": "model", "version": version, "swaps": self.serving.swaps}, None)
+            said = self.trainer.supervise() if self.trainer is not None else None
+            if said is not None:  # the trainer died, was restarted or given up: every page hears it
+                for h in self.registry.handles():
+                    h.outbox.post({"type": "error", "message": said}, None)
             if waited >= REAP_EVERY_S:
                 waited = 0.0
                 self.registry.reap()

@@ -1,6 +1,6 @@
 """The online trainer (paper Fig. 2b): a background process that learns from the growing database.
 
-:class:`OnlineTrainer` starts :func:`train_forever` in a *spawned* process (its own
+:class:`telecam.station.supervisor.OnlineTrainer` starts :func:`train_forever` in a *spawned* process (its own
 interpreter: no state shared with the server but the database file and the checkpoint
 folder). Every thread of the process runs at nice 19 under Linux's ``SCHED_IDLE`` policy (CPU
 time nobody else wants), on one torch thread, so the video stream keeps its CPU.
@@ -22,14 +22,13 @@ import multiprocessing as mp
 import os
 import shutil
 import time
-from dataclasses import asdict, dataclass, field
-from multiprocessing.synchronize import Event
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from telecam.errors import ConfigError
 
-__all__ = ["LATEST_FILE", "OnlineTrainer", "TrainerSettings", "latest_checkpoint", "next_version", "train_forever"]
+__all__ = ["LATEST_FILE", "TrainerSettings", "latest_checkpoint", "next_version", "train_forever"]
 
 LATEST_FILE = "latest.json"
 log = logging.getLogger("telecam.station.trainer")
@@ -44,7 +43,8 @@ class TrainerSettings:
     :class:`~telecam.training.config.TrainConfig` fields. ``base_data``: a JSONL file of records
     trained on besides the database (``None``: the database only). ``first_version``: the
     version of the first checkpoint (later ones count up). ``poll_s``: seconds between looks at
-    the database. ``nice``: the least niceness of the process's threads. ``threads``: torch threads.
+    the database. ``nice``: the least niceness of the process's threads; ``idle``: Linux's
+``SCHED_IDLE`` policy for them too. ``threads``: torch threads.
     """
 
     db: str
@@ -56,6 +56,7 @@ class TrainerSettings:
     poll_s: float = 0.5
     nice: int = 19
     threads: int = 1
+    idle: bool = True
 
     def __post_init__(self) -> None:
         if self.first_version < 1:
@@ -88,12 +89,12 @@ def _write_json(path: Path, doc: dict[str, Any]) -> None:
     os.replace(tmp, path)
 
 
-def _lower_priority(nice: int) -> None:
+def _lower_priority(nice: int, idle_policy: bool = True) -> None:
     """Give every thread of this process a niceness of at least ``nice`` and, where the system
-    has it, the ``SCHED_IDLE`` policy (run only on CPU time nobody else wants)."""
+    has it and ``idle_policy``, the ``SCHED_IDLE`` policy (run only on CPU time nobody else wants)."""
     tasks = Path("/proc/self/task")
     tids = [int(t.name) for t in tasks.iterdir()] if tasks.is_dir() else [0]
-    idle = getattr(os, "SCHED_IDLE", None)
+    idle = getattr(os, "SCHED_IDLE", None) if idle_policy else None
     for tid in tids:
         try:
             if os.getpriority(os.PRIO_PROCESS, tid) < nice:
@@ -104,14 +105,27 @@ def _lower_priority(nice: int) -> None:
             pass
 
 
-def train_forever(settings: TrainerSettings, stop: Event) -> None:
-    """The trainer process's body: train a new checkpoint whenever the database grew; until ``stop``.
+def _stopping(stop_file: Path, parent: Any) -> bool:
+    return stop_file.exists() or (parent is not None and not parent.is_alive())
+
+
+def _wait(stop_file: Path, parent: Any, seconds: float) -> None:
+    """Sleep ``seconds``, in steps of at most 0.2 s, unless asked to stop."""
+    end = time.monotonic() + seconds
+    while not _stopping(stop_file, parent) and time.monotonic() < end:
+        time.sleep(min(0.2, max(0.0, end - time.monotonic())))
+
+
+def train_forever(settings: TrainerSettings, stop_file: str) -> None:
+    """The trainer process's body: train a new checkpoint whenever the database grew; until the
+    file ``stop_file`` exists (a file, not a shared lock: a process killed at any moment leaves
+    nothing its parent could wait on).
 
     Also stops when the parent process is gone (so a ``kill -9`` of the server leaves no orphan).
     """
     # Cap the threads before torch starts its pools (they read these once), and lower the
     # priority of every thread (on Linux niceness is per thread; new threads inherit it).
-    _lower_priority(settings.nice)
+    _lower_priority(settings.nice, settings.idle)
     for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ[name] = str(settings.threads)
     import torch
@@ -125,7 +139,7 @@ def train_forever(settings: TrainerSettings, stop: Event) -> None:
     from telecam.training.loop import train_model
 
     torch.set_num_threads(settings.threads)
-    _lower_priority(settings.nice)  # threads the imports started
+    _lower_priority(settings.nice, settings.idle)  # threads the imports started
     logging.basicConfig(level=logging.INFO, format="%(asctime)s trainer: %(message)s")
     mcfg = ModelConfig.from_json(settings.model)
     tcfg = TrainConfig(**{**settings.train, "progress": False})
@@ -136,17 +150,18 @@ def train_forever(settings: TrainerSettings, stop: Event) -> None:
     trained_on = 0
     network = None  # each round starts from the last round's weights
     parent = mp.parent_process()
-    while not stop.is_set() and (parent is None or parent.is_alive()):
+    stop = Path(stop_file)
+    while not _stopping(stop, parent):
         try:
             with SequenceStore(settings.db, readonly=True) as store:
                 n = store.count()
                 records = store.sequences() if n > trained_on else []
         except Exception as e:  # the server may not have created the file yet
             log.info("waiting for the database: %s", e)
-            stop.wait(settings.poll_s)
+            _wait(stop, parent, settings.poll_s)
             continue
         if not records:
-            stop.wait(settings.poll_s)
+            _wait(stop, parent, settings.poll_s)
             continue
         start = time.perf_counter()
         result = train_model(TrainingSet.build([*base, *records], mcfg), mcfg, tcfg, init=network)
@@ -165,62 +180,6 @@ def train_forever(settings: TrainerSettings, stop: Event) -> None:
         log.info("v%d: trained on %d records (+%d base) in %.1f s", version, len(records), len(base), seconds)
         trained_on = len(records)
         version += 1
-
-
-class OnlineTrainer:
-    """Runs :func:`train_forever` in a spawned background process."""
-
-    def __init__(self, settings: TrainerSettings) -> None:
-        self.settings = settings
-        self._ctx = mp.get_context("spawn")
-        self._stop = self._ctx.Event()
-        self._process: Any = None
-
-    @property
-    def alive(self) -> bool:
-        return self._process is not None and self._process.is_alive()
-
-    @property
-    def pid(self) -> int | None:
-        return None if self._process is None else self._process.pid
-
-    def latest(self) -> tuple[int, Path] | None:
-        """The newest checkpoint written so far (see :func:`latest_checkpoint`)."""
-        return latest_checkpoint(self.settings.out)
-
-    def start(self) -> None:
-        if self._process is not None:
-            raise ConfigError("trainer: already started")
-        self._process = self._ctx.Process(
-            target=train_forever, args=(self.settings, self._stop), name="telecam-trainer", daemon=True
-        )
-        self._process.start()
-
-    def stop(self, timeout: float = 3.0) -> None:
-        """Ask the process to stop; end it if it is still training after ``timeout`` seconds."""
-        proc = self._process
-        if proc is None:
-            return
-        self._stop.set()
-        proc.join(timeout)
-        if proc.is_alive():
-            proc.terminate()
-            proc.join(2.0)
-        if proc.is_alive():
-            proc.kill()
-            proc.join(2.0)
-
-    def status(self) -> dict[str, Any]:
-        """JSON-ready: whether it runs, its pid and exit code, the newest checkpoint's version."""
-        latest = self.latest()
-        proc = self._process
-        return {
-            "running": self.alive,
-            "pid": self.pid,
-            "exitcode": None if proc is None else proc.exitcode,
-            "latest_version": None if latest is None else latest[0],
-            "settings": asdict(self.settings),
-        }
 
 
 def next_version(out: str | Path, serving_version: int) -> int:
