@@ -49,6 +49,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         if not 1 <= args.threads <= 256:
             raise ConfigError(f"--threads must be in [1, 256], got {args.threads}")
         torch.set_num_threads(args.threads)
+    from telecam.cli.options import cv_jobs
     from telecam.model.config import ModelConfig
     from telecam.model.network import build_network
     from telecam.model.precision import describe
@@ -67,7 +68,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
         out["predict"]["agreement"] = search_agreement(predictor, states)
     if "cv" in args.topics:
         train_precision = args.precision if args.precision != "int8" else "auto"
-        out["cv"] = bench_cv(generate(args.sequences, seed=0, style=args.style), precision=train_precision)
+        out["cv"] = bench_cv(
+            generate(args.sequences, seed=0, style=args.style), precision=train_precision, jobs=cv_jobs(None)
+        )
     if args.json:
         print(json.dumps(out))
         return 0
@@ -85,6 +88,6 @@ def cmd_bench(args: argparse.Namespace) -> int:
     if "cv" in out:
         c = out["cv"]
         print(f"cv: {c['seconds']:.1f} s for {c['sequences']} sequences, {c['folds']} folds, 3 variants "
-              f"(trained in {c['precision']})")  # fmt: skip
+              f"(trained in {c['precision']}, {c['jobs']} models at once)")  # fmt: skip
         print(format_table(c["results"]))
     return 0

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import logging
 import secrets
+import sqlite3
 import threading
 from concurrent.futures import ThreadPoolExecutor
 from functools import partial
@@ -28,6 +29,7 @@ from telecam.station.sessions import SessionHandle, SessionRegistry, new_handle
 from telecam.station.streaming import Outbox, RateMeter
 from telecam.station.supervisor import OnlineTrainer
 from telecam.station.trainer import TrainerSettings, latest_checkpoint, next_version
+from telecam.station.unsaved import UnsavedRecords
 
 if TYPE_CHECKING:
     from telecam.station.study_desk import StudyDesk
@@ -71,6 +73,7 @@ class Station:
         self.model_dir = model_dir
         self.run_id = secrets.token_hex(3)
         self.store = SequenceStore(config.db)
+        self.unsaved = UnsavedRecords(config.db)
         out = config.checkpoint_dir
         self.serving = ServingModel(
             predictor,
@@ -136,7 +139,10 @@ class Station:
             self._poller.join(2.0)
         if self.trainer is not None:
             self.trainer.stop()
+        if len(self.unsaved):
+            self._writer.submit(self._retry_unsaved)  # a last try
         self._writer.shutdown(wait=True)
+        self.unsaved.spill()  # what the database still refuses goes to a file beside it, never lost
         self.store.close()
 
     # -- sessions ---------------------------------------------------------------------------------------
@@ -155,8 +161,15 @@ class Station:
         self._writer.submit(self._commit, record, outbox)
 
     def _commit(self, record: ControlSequence, outbox: Outbox | None) -> None:
+        post = None if outbox is None else (lambda m: outbox.post(m, None))
+        if len(self.unsaved):  # keep the order: behind the ones still waiting
+            self.unsaved.keep(record, post, sqlite3.OperationalError("waiting behind earlier unsaved records"))
+            return
         try:
             row = self.store.add(record)
+        except sqlite3.Error as e:  # a full disk, a locked or vanished file: not the record's fault
+            self.unsaved.keep(record, post, e)
+            return
         except TelecamError as e:
             log.error("record %s not stored: %s", record.id, e)
             if outbox is not None:
@@ -165,11 +178,18 @@ class Station:
         except Exception:
             log.exception("record %s not stored", record.id)
             return
+        self._saved(record, row, post)
+
+    def _saved(self, record: ControlSequence, row: int, post: Any, late: bool = False) -> None:
         self.recorded_this_run += 1
         self.serving.recorded()
         self._poke.set()
-        if outbox is not None:
-            outbox.post({"type": "recorded", "id": record.id, "row": row, "total": self.store.count()}, None)
+        if post is not None:
+            post({"type": "recorded", "id": record.id, "row": row, "total": self.store.count(), "late": late})
+
+    def _retry_unsaved(self) -> None:
+        """In the writer thread: store the kept records, oldest first, while the store takes them."""
+        self.unsaved.retry(self.store.add, lambda r, row, post: self._saved(r, row, post, late=True))
 
     def _poll(self) -> None:
         waited = 0.0
@@ -185,6 +205,8 @@ class Station:
             if version is not None:
                 for h in self.registry.handles():
                     h.outbox.post({"type": "model", "version": version, "swaps": self.serving.swaps}, None)
+            if self.unsaved.due():
+                self._writer.submit(self._retry_unsaved)
             said = self.trainer.supervise() if self.trainer is not None else None
             if said is not None:  # the trainer died, was restarted or given up: every page hears it
                 for h in self.registry.handles():
@@ -214,6 +236,9 @@ class Station:
             "fps": round(self.frames_sent.rate(), 2),
             "sequences_recorded": self.store.count(),
             "recorded_this_run": self.recorded_this_run,
+            "unsaved": len(self.unsaved),
+            "saved_late": self.unsaved.saved_late,
+            "unsaved_files": [str(p) for p in self.unsaved.spilled],
             "model_version": self.serving.version,
             "model_swaps": self.serving.swaps,
             "swap_every": self.serving.swap_every,

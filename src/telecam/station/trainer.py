@@ -38,13 +38,13 @@ log = logging.getLogger("telecam.station.trainer")
 class TrainerSettings:
     """What the trainer process needs (plain data: it crosses a process boundary).
 
-    ``db``: the station's SQLite file. ``out``: the checkpoint folder. ``model``: the
-    :class:`~telecam.model.config.ModelConfig` as JSON (the serving model's). ``train``: the
-    :class:`~telecam.training.config.TrainConfig` fields. ``base_data``: a JSONL file of records
-    trained on besides the database (``None``: the database only). ``first_version``: the
-    version of the first checkpoint (later ones count up). ``poll_s``: seconds between looks at
-    the database. ``nice``: the least niceness of the process's threads; ``idle``: Linux's
-``SCHED_IDLE`` policy for them too. ``threads``: torch threads.
+        ``db``: the station's SQLite file. ``out``: the checkpoint folder. ``model``: the
+        :class:`~telecam.model.config.ModelConfig` as JSON (the serving model's). ``train``: the
+        :class:`~telecam.training.config.TrainConfig` fields. ``base_data``: a JSONL file of records
+        trained on besides the database (``None``: the database only). ``first_version``: the
+        version of the first checkpoint (later ones count up). ``poll_s``: seconds between looks at
+        the database. ``nice``: the least niceness of the process's threads; ``idle``: Linux's
+    ``SCHED_IDLE`` policy for them too. ``threads``: torch threads.
     """
 
     db: str

@@ -78,18 +78,19 @@ def search_agreement(predictor: ViewpointPredictor, states: Sequence[Manipulatio
 
 
 def bench_cv(
-    sequences: Sequence[ControlSequence], folds: int = 5, seed: int = 0, precision: str = "auto"
+    sequences: Sequence[ControlSequence], folds: int = 5, seed: int = 0, precision: str = "auto", jobs: int = 1
 ) -> dict[str, Any]:
     """Wall time of ``telecam cv`` (Table 1's three variants, default training) on ``sequences``."""
     from telecam.model.precision import resolve_precision
 
     t0 = time.perf_counter()
     tcfg = TrainConfig(seed=seed, progress=False, precision=precision)
-    result = cross_validate(sequences, folds=folds, seed=seed, variants=VARIANTS, train_config=tcfg)
+    result = cross_validate(sequences, folds=folds, seed=seed, variants=VARIANTS, train_config=tcfg, jobs=jobs)
     return {
         "precision": resolve_precision(precision, training=True),
         "seconds": round(time.perf_counter() - t0, 2),
         "sequences": len(sequences),
         "folds": folds,
+        "jobs": jobs,
         "results": result,
     }

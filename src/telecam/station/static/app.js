@@ -143,7 +143,9 @@
       case "prediction": return onPrediction(m);
       case "trial": return onTrial(m);
       case "trial_start": banner(null); return log(`trial ${m.trial}: ${m.task}, ${m.mode} camera`);
-      case "recorded": push(T.recorded, m); return log(`recorded ${m.id} (row ${m.row}, ${m.total} in the database)`);
+      case "recorded": push(T.recorded, m);
+        if (m.late) banner(`saved ${m.id} after all (row ${m.row})`, "ok");
+        return log(`recorded ${m.id} (row ${m.row}, ${m.total} in the database)${m.late ? ", after a wait" : ""}`);
       case "model": push(T.models, m); setText("model", `model v${m.version}`);
         return log(`the serving model is now v${m.version}`);
       case "rejected": push(T.rejected, m); return log(`refused: ${m.reason}`);
