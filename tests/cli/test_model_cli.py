@@ -191,3 +191,13 @@ def test_bench_predict_names_the_machine_and_the_search(model: Path, capsys: pyt
     assert main(["bench", "predict", "--repeats", "20", "--search", "full", "--precision", "fp32"]) == 0
     text = capsys.readouterr().out
     assert "fp32, full search scoring 269 of 269" in text and "100.0 % of 200 states" in text
+
+
+def test_ablate_alone_trains_with_every_feature(data: Path, tmp_path: Path) -> None:
+    from telecam.model.checkpoint import load_checkpoint
+    from telecam.model.features import DEFAULT_ABLATE
+
+    for argv, want in (([], DEFAULT_ABLATE), (["--ablate"], ()), (["--ablate", "yaw"], ("yaw",))):
+        out = tmp_path / f"m{len(argv)}"
+        assert main(["train", "--data", str(data), "--out", str(out), "--epochs", "1", "--quiet", *argv]) == 0
+        assert load_checkpoint(out)[1].ablate == want

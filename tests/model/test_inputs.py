@@ -112,3 +112,11 @@ def test_unknown_layouts_and_ablations_are_refused() -> None:
         ModelConfig(ablate=("colour",))
     with pytest.raises(ConfigError, match="--ablate applies to the telecam inputs only"):
         ModelConfig(features="paper", ablate=("yaw",))
+
+
+def test_the_default_leaves_out_what_failed_the_ablation() -> None:
+    from telecam.model.features import DEFAULT_ABLATE
+
+    assert ModelConfig().ablate == DEFAULT_ABLATE == ("size_weighting", "world")
+    assert ModelConfig(features="paper").ablate == ()  # the paper's layout has no engineered features
+    assert ModelConfig(ablate=()).ablate == ()  # every feature in

@@ -153,7 +153,7 @@ def test_the_predictors_fast_path_equals_the_network(make_sequence, variant: str
     net = build_network(cfg).eval()
     pred = ViewpointPredictor(net, cfg, precision="fp32")
     state = ManipulationState.of(make_sequence())
-    enc = encode_state(state, cfg.history_s, cfg.history_steps)
+    enc = encode_state(state, cfg.history_s, cfg.history_steps, cfg.features, cfg.ablate)
     cand = torch.from_numpy(encode_candidates(enc, pred.candidates.directions))[None]
     with torch.no_grad():
         want = net(torch.from_numpy(enc.state)[None], torch.from_numpy(enc.motion)[None], cand)[0].numpy()

@@ -8,7 +8,7 @@ import os
 
 from telecam.errors import ConfigError
 from telecam.model.config import ModelConfig
-from telecam.model.features import ABLATIONS, LAYOUTS
+from telecam.model.features import ABLATIONS, DEFAULT_ABLATE, LAYOUTS
 from telecam.model.precision import DEVICES, TRAIN_PRECISIONS
 from telecam.training.config import SELECTIONS, TrainConfig
 
@@ -56,16 +56,18 @@ def input_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--ablate",
-        nargs="+",
+        nargs="*",
         choices=ABLATIONS,
-        default=[],
+        default=None,
         metavar="FEATURE",
-        help=f"engineered features to leave out (telecam layout): {', '.join(ABLATIONS)}",
+        help=f"engineered features to leave out (telecam layout): {', '.join(ABLATIONS)}; "
+        f"default {' '.join(DEFAULT_ABLATE) or 'none'}; --ablate alone: none, every feature in",
     )
 
 
 def model_config(args: argparse.Namespace, variant: str = "contrastive-2s") -> ModelConfig:
-    return ModelConfig(variant=variant, features=args.features, ablate=tuple(args.ablate))
+    ablate = DEFAULT_ABLATE if args.ablate is None else tuple(args.ablate)
+    return ModelConfig(variant=variant, features=args.features, ablate=ablate)
 
 
 def precision_args(p: argparse.ArgumentParser, precisions: tuple[str, ...]) -> None:

@@ -8,6 +8,7 @@ from typing import Any
 
 from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.geometry.region import DEFAULT_REGION, FeasibleRegion
+from telecam.model.features import DEFAULT_ABLATE
 
 __all__ = ["VARIANTS", "ModelConfig"]
 
@@ -24,7 +25,8 @@ class ModelConfig:
     gripper motion E sees, resampled to ``history_steps`` poses. ``n_sphere``: Fibonacci
     points on the whole sphere, of which those in ``region`` are the candidates. ``features``:
     the input layout (:data:`telecam.model.features.LAYOUTS`: telecam's, or exactly the paper's);
-    ``ablate``: engineered features left out (:data:`telecam.model.features.ABLATIONS`).
+    ``ablate``: engineered features left out (:data:`telecam.model.features.ABLATIONS`; by
+    default :data:`telecam.model.features.DEFAULT_ABLATE`, ignored for the paper's layout).
     """
 
     variant: str = "contrastive-2s"
@@ -36,7 +38,7 @@ class ModelConfig:
     n_sphere: int = 2000
     region: FeasibleRegion = field(default_factory=lambda: DEFAULT_REGION)
     features: str = "telecam"
-    ablate: tuple[str, ...] = ()
+    ablate: tuple[str, ...] = DEFAULT_ABLATE
 
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:
@@ -52,7 +54,8 @@ class ModelConfig:
             raise ConfigError(f"n_sphere must be >= 10, got {self.n_sphere}")
         from telecam.model.features import check_inputs
 
-        object.__setattr__(self, "ablate", tuple(sorted(set(self.ablate))))
+        ablate = tuple(sorted(set(self.ablate)))
+        object.__setattr__(self, "ablate", () if self.features == "paper" and ablate == DEFAULT_ABLATE else ablate)
         check_inputs(self.features, self.ablate)
 
     @property

@@ -42,7 +42,9 @@ The two directions (offset and heading) are unit vectors times how plain they ar
 ``min(1, size / scale)`` with ``OFFSET_SCALE_M`` and ``HEADING_SCALE_M``: the direction of a
 millimetre of offset or of hand tremor is noise, and a unit vector would present it as sure
 (and jump as the size crosses zero); both are zero for no offset or no motion, and so are the
-cosines computed from them.
+cosines computed from them. The default model (features v5, :data:`DEFAULT_ABLATE`) leaves this
+weighting and the ``world`` features out: they failed the ablation's rule on the frozen operator
+families; :func:`encode_state` itself computes what its ``ablate`` says (by default everything).
 """
 
 from __future__ import annotations
@@ -62,6 +64,7 @@ from telecam.geometry.symmetry import canonical_frame
 __all__ = [
     "ABLATIONS",
     "CANDIDATE_DIM",
+    "DEFAULT_ABLATE",
     "FEATURES_VERSION",
     "LAYOUTS",
     "MOTION_CANDIDATE_DIM",
@@ -73,13 +76,18 @@ __all__ = [
     "motion_dim",
 ]
 
-FEATURES_VERSION = 4
+FEATURES_VERSION = 5
 """The layout of the inputs below; bump it whenever they change (checkpoints record it)."""
 STATE_DIM = 19
 CANDIDATE_DIM = 8
 MOTION_CANDIDATE_DIM = 1
 LAYOUTS = ("telecam", "paper")
 ABLATIONS = ("canonical", "yaw", "cosines", "size_weighting", "task", "opening", "world")
+DEFAULT_ABLATE: tuple[str, ...] = ("size_weighting", "world")
+"""The engineered features the default model leaves out (features v5): those that failed the
+ablation's rule on the frozen operator families (docs/model.md, "Input layouts and the
+ablation"): a feature stays only if it helps on them on average and costs none of them more
+than 1 deg of mean error."""
 PAPER_STATE_DIM = 13
 """view 3, radius 1, gripper position 3, its plain orientation 6."""
 PLAIN_ORIENTATION_DIM = 6

@@ -58,7 +58,11 @@ def check_port(host: str, port: int) -> None:
             raise ConfigError(f"station: cannot listen on {host}:{port} ({e.strerror})") from None
 
 
-def serve(config: StationConfig, *, say: Callable[[str], None] = print) -> int:
+def _say(message: str) -> None:
+    print(message, flush=True)  # at once, also into a log file: the first start's progress is read live
+
+
+def serve(config: StationConfig, *, say: Callable[[str], None] = _say) -> int:
     """Run the station until interrupted (the ``telecam serve`` command); returns an exit code."""
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
     port = config.port or free_port(config.host)
