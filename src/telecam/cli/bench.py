@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
+from telecam.cli.options import precision_arg
 from telecam.model.precision import PRECISIONS
 from telecam.model.search import SEARCHES
 
@@ -24,12 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--repeats", type=int, default=2000, help="predictions to time")
     p.add_argument("--style", default="steady", help="simulated operator style of the data")
     p.add_argument("--threads", type=int, metavar="N", help="torch threads (default: torch's, one per core)")
-    p.add_argument(
-        "--precision",
-        choices=PRECISIONS,
-        default="auto",
-        help="prediction precision (auto: bf16 where native, else fp32); cv trains in auto or fp32/bf16",
-    )
+    precision_arg(p, PRECISIONS, note="; for cv, int8 trains as auto")
     p.add_argument("--search", choices=SEARCHES, default="coarse", help="prediction search (default coarse)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_bench)

@@ -12,8 +12,10 @@ from telecam.model.features import ABLATIONS, DEFAULT_ABLATE, LAYOUTS
 from telecam.model.precision import DEVICES, TRAIN_PRECISIONS
 from telecam.training.config import SELECTIONS, TrainConfig
 
-__all__ = ["cpu_summary", "cv_jobs", "device_name", "input_args", "model_config", "precision_args", "train_args",
-           "train_config"]  # fmt: skip
+__all__ = [
+    "cpu_summary", "cv_jobs", "device_name", "input_args", "model_config", "precision_arg", "precision_args",
+    "train_args", "train_config",
+]  # fmt: skip
 
 
 def train_args(p: argparse.ArgumentParser) -> None:
@@ -70,13 +72,19 @@ def model_config(args: argparse.Namespace, variant: str = "contrastive-2s") -> M
     return ModelConfig(variant=variant, features=args.features, ablate=ablate)
 
 
-def precision_args(p: argparse.ArgumentParser, precisions: tuple[str, ...]) -> None:
+def precision_arg(p: argparse.ArgumentParser, precisions: tuple[str, ...], note: str = "") -> None:
+    """``--precision`` (written once for every command that takes it)."""
     p.add_argument(
         "--precision",
         choices=precisions,
         default="auto",
-        help="auto: bfloat16 where the CPU has it natively (AMX, AVX512_BF16), else float32",
+        help=f"auto: bfloat16 where the CPU has it natively (AMX, AVX512_BF16), else float32{note}",
     )
+
+
+def precision_args(p: argparse.ArgumentParser, precisions: tuple[str, ...]) -> None:
+    """``--precision`` and ``--device``."""
+    precision_arg(p, precisions)
     p.add_argument("--device", choices=DEVICES, default="auto", help="auto: CUDA when present, else the CPU")
 
 
