@@ -52,14 +52,14 @@ def row_config(base: ModelConfig, row: str) -> ModelConfig:
 class _Folds:
     """The inputs of every row and the folds, built once (in each worker process too)."""
 
-    def __init__(self, sequences: Sequence[ControlSequence], configs: dict[str, ModelConfig], folds: int, seed: int):
+    def __init__(self, sequences: Sequence[ControlSequence], configs: dict[str, ModelConfig], splits: list[np.ndarray]):
         self.configs = configs
         self.built: dict[tuple[str, tuple[str, ...]], TrainingSet] = {}  # the inputs do not depend on the variant
         for cfg in configs.values():
             if (cfg.features, cfg.ablate) not in self.built:
                 self.built[(cfg.features, cfg.ablate)] = TrainingSet.build(sequences, cfg)
         self.n = len(sequences)
-        self.splits = fold_indices(self.n, folds, seed)
+        self.splits = splits
 
     def run(self, k: int, row: str, tcfg: TrainConfig) -> tuple[np.ndarray, int]:
         """Fold ``k``'s test errors (degrees) and the epoch kept, for ``row``."""
@@ -76,11 +76,11 @@ class _Folds:
 _WORKER: tuple[_Folds, TrainConfig] | None = None
 
 
-def _start_worker(sequences: list[ControlSequence], configs: dict[str, ModelConfig], folds: int, seed: int,
+def _start_worker(sequences: list[ControlSequence], configs: dict[str, ModelConfig], splits: list[np.ndarray],
                   tcfg: TrainConfig, threads: int) -> None:  # fmt: skip
     global _WORKER
     torch.set_num_threads(threads)
-    _WORKER = (_Folds(sequences, configs, folds, seed), tcfg)
+    _WORKER = (_Folds(sequences, configs, splits), tcfg)
 
 
 def _work(job: tuple[int, str]) -> tuple[np.ndarray, int]:
@@ -114,13 +114,12 @@ def cross_validate(
     base = model_config or ModelConfig()
     tcfg = train_config or TrainConfig(seed=seed)
     configs = {v: row_config(base, v) for v in variants}
-    if folds < 2 or folds > len(sequences):
-        fold_indices(len(sequences), folds, seed)  # the error
+    splits = fold_indices(len(sequences), folds, seed)
     jobs_list = [(k, v) for k in range(folds) for v in variants]
     bar = tqdm(total=len(jobs_list), desc="cv", unit="model", disable=(not progress) or None, leave=False)
     results: list[tuple[np.ndarray, int]] = []
     if jobs == 1:
-        plan = _Folds(sequences, configs, folds, seed)
+        plan = _Folds(sequences, configs, splits)
         for k, v in jobs_list:
             results.append(plan.run(k, v, tcfg))
             bar.update()
@@ -128,7 +127,7 @@ def cross_validate(
         import multiprocessing
 
         threads = max(1, torch.get_num_threads() // jobs)
-        init = (list(sequences), configs, folds, seed, tcfg, threads)
+        init = (list(sequences), configs, splits, tcfg, threads)
         ctx = multiprocessing.get_context("spawn")
         with ctx.Pool(min(jobs, len(jobs_list)), initializer=_start_worker, initargs=init) as pool:
             for r in pool.imap(_work, jobs_list):

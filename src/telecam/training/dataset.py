@@ -17,10 +17,7 @@ from telecam.model.config import ModelConfig
 from telecam.model.features import TASK_INDEX, encode_candidates, encode_state
 from telecam.training.labels import contrastive_labels
 
-__all__ = ["TASK_CODES", "TrainingSet"]
-
-TASK_CODES = TASK_INDEX
-"""``TrainingSet.task``'s codes (the features' task index)."""
+__all__ = ["TrainingSet"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -31,8 +28,8 @@ class TrainingSet:
     features), ``target``/``weight`` ``(S, N)``, ``seen`` ``(S, N)`` bool, ``final_local``
     ``(S, 3)`` (tau_K in the canonical frame, for regression), ``success`` ``(S,)`` bool,
     ``frame`` ``(S, 3, 3)`` the canonical local-to-world rotations, ``final`` ``(S, 3)`` tau_K's
-    world direction, ``task`` ``(S,)`` 0 pick / 1 place; ``directions`` ``(N, 3)`` the world
-    candidate directions.
+    world direction, ``task`` ``(S,)`` the features' ``TASK_INDEX`` (0 pick, 1 place);
+    ``directions`` ``(N, 3)`` the world candidate directions.
     """
 
     state: torch.Tensor
@@ -73,7 +70,7 @@ class TrainingSet:
                     seq.success,
                     enc.frame,
                     unit(seq.final_offset),
-                    TASK_CODES[seq.task],
+                    TASK_INDEX[seq.task],
                 )
             )
         if not rows:
