@@ -22,7 +22,7 @@ def data(tmp_path_factory: pytest.TempPathFactory) -> Path:
 @pytest.fixture(scope="module")
 def model(data: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("model")
-    assert main(["train", "--data", str(data), "--out", str(out), *FAST]) == 0
+    assert main(["train", "--data", str(data), "--out", str(out), "--validation", "0.15", *FAST]) == 0
     return out
 
 

@@ -9,7 +9,7 @@ from telecam.data.state import ManipulationState
 from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.geometry import spherical_to_directions
 from telecam.model.config import ModelConfig
-from telecam.model.features import ABLATIONS, encode_candidates, encode_state, input_dims
+from telecam.model.features import ABLATIONS, CANDIDATE_DIM, encode_candidates, encode_state, input_dims
 from telecam.model.predictor import ViewpointPredictor
 
 
@@ -46,8 +46,10 @@ def _busy_state(make_sequence) -> ManipulationState:
 
 # which state columns each ablation may change (None: the layout's width changes, or all of them may)
 STATE_COLUMNS = {"task": [15, 16], "opening": [14], "size_weighting": [7, 8], "cosines": [], "world": [17, 18],
-                 "yaw": None, "canonical": None}  # fmt: skip
-CANDIDATE_COLUMNS = {"cosines": [4, 7], "world": [5, 6], "size_weighting": [4, 7], "canonical": None}
+                 "sines": [], "axis": [], "yaw": None, "canonical": None}  # fmt: skip
+# the offset's and the heading's cosines and sines; the sides; the fingers' axis
+CANDIDATE_COLUMNS = {"cosines": [4, 8, 11, 12], "world": [5, 6], "size_weighting": [4, 8, 11, 12],
+                     "sines": [7, 8, 12], "axis": [9, 10], "canonical": None}  # fmt: skip
 
 
 @pytest.mark.parametrize("ablation", ABLATIONS)
@@ -65,7 +67,7 @@ def test_each_ablation_changes_its_own_inputs_and_no_others(make_sequence, ablat
             assert not np.allclose(cut.state[cols], full.state[cols])  # it did change them
     cand = CANDIDATE_COLUMNS.get(ablation, [])
     if cand is not None:
-        keep = np.setdiff1d(np.arange(8), cand)
+        keep = np.setdiff1d(np.arange(CANDIDATE_DIM), cand)
         assert np.allclose(c_cut[:, keep], c_full[:, keep])
         if cand:
             assert not np.allclose(c_cut[:, cand], c_full[:, cand])
@@ -74,7 +76,11 @@ def test_each_ablation_changes_its_own_inputs_and_no_others(make_sequence, ablat
     elif ablation == "opening":
         assert cut.state[14] == 0
     elif ablation == "cosines":
-        assert not c_cut[:, [4, 7]].any()
+        assert not c_cut[:, [4, 8, 11, 12]].any()
+    elif ablation == "sines":
+        assert not c_cut[:, [7, 8, 12]].any()
+    elif ablation == "axis":  # cos 2a, sin 2a: a point on the unit circle, zero without the axis
+        assert np.allclose(np.hypot(c_full[:, 9], c_full[:, 10]), 1.0) and not c_cut[:, 9:11].any()
     elif ablation == "world":
         assert not cut.state[17:].any() and not c_cut[:, 5:7].any()
         assert np.allclose(c_full[:, 5:7], dirs[:, :2]) and np.allclose(
@@ -99,7 +105,7 @@ def test_a_model_trains_and_predicts_on_every_layout(make_sequence) -> None:
     seqs = generate(24, seed=2)
     state = ManipulationState.of(seqs[0])
     for cfg in (ModelConfig(features="paper", hidden=(16, 16)), ModelConfig(ablate=("yaw", "task"), hidden=(16, 16))):
-        net = train_network(TrainingSet.build(seqs, cfg), cfg, TrainConfig(epochs=1, progress=False))
+        net = train_network(TrainingSet.build(seqs, cfg, along=0), cfg, TrainConfig(epochs=1, progress=False))
         pred = ViewpointPredictor(net, cfg, precision="fp32", search="full")
         assert len(pred.predict(state, 3)) == 3
     assert ModelConfig.from_json(ModelConfig(ablate=("yaw",)).to_json()).ablate == ("yaw",)
@@ -117,6 +123,6 @@ def test_unknown_layouts_and_ablations_are_refused() -> None:
 def test_the_default_leaves_out_what_failed_the_ablation() -> None:
     from telecam.model.features import DEFAULT_ABLATE
 
-    assert ModelConfig().ablate == DEFAULT_ABLATE == ("size_weighting", "world")
+    assert ModelConfig().ablate == DEFAULT_ABLATE == ("axis", "sines", "size_weighting", "world")
     assert ModelConfig(features="paper").ablate == ()  # the paper's layout has no engineered features
     assert ModelConfig(ablate=()).ablate == ()  # every feature in

@@ -74,7 +74,7 @@ def test_offset_and_heading_directions_are_weighed_by_their_size(make_sequence, 
     # the candidate cosines are weighed alike: a view along +x (the offset) and one along +y (the motion)
     views = np.array([[np.sin(1.0), 0.0, np.cos(1.0)], [0.0, np.sin(1.0), np.cos(1.0)]])
     c = encode_candidates(enc, views)
-    assert c[0, 4] == pytest.approx(weight, abs=1e-5) and c[1, 7] == pytest.approx(heading_weight, abs=1e-5)
+    assert c[0, 4] == pytest.approx(weight, abs=1e-5) and c[1, 11] == pytest.approx(heading_weight, abs=1e-5)
 
 
 @pytest.mark.parametrize("size_m", [0.003, 0.012, 0.05])
@@ -205,7 +205,7 @@ def trained() -> tuple[ViewpointPredictor, list[ManipulationState]]:
 
     cfg = ModelConfig(hidden=(64, 64, 64), motion_hidden=32, motion_dim=16)
     seqs = generate(120, seed=4)
-    net = train_network(TrainingSet.build(seqs, cfg), cfg, TrainConfig(epochs=4, progress=False))
+    net = train_network(TrainingSet.build(seqs, cfg, along=0), cfg, TrainConfig(epochs=4, progress=False))
     return ViewpointPredictor(net, cfg, precision="fp32", search="full"), [ManipulationState.of(s) for s in seqs]
 
 

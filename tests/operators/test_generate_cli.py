@@ -31,9 +31,11 @@ def test_list_styles(capsys):
     assert main(["generate", "--list-styles"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
     from telecam.operators.frozen import FAMILIES
+    from telecam.operators.tuning import FAMILIES as TUNING
 
-    assert [line.split()[0].rstrip(":") for line in lines] == [*STYLES, *FAMILIES]
-    assert all("(frozen)" in line for line in lines[len(STYLES) :])
+    assert [line.split()[0].rstrip(":") for line in lines] == [*STYLES, *TUNING, *FAMILIES]
+    assert all("(tuning)" in line for line in lines[len(STYLES) : len(STYLES) + len(TUNING)])
+    assert all("(frozen)" in line for line in lines[len(STYLES) + len(TUNING) :])
 
 
 def test_generates_a_frozen_family(tmp_path, capsys):

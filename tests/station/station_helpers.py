@@ -44,7 +44,9 @@ def make_tiny_model(out: Path, sequences: int = 16) -> Path:
     from telecam.training.loop import train_network
 
     cfg = ModelConfig(**TINY_CONFIG)  # type: ignore[arg-type]
-    net = train_network(TrainingSet.build(generate(sequences, seed=0), cfg), cfg, TrainConfig(epochs=1, progress=False))
+    net = train_network(
+        TrainingSet.build(generate(sequences, seed=0), cfg, along=0), cfg, TrainConfig(epochs=1, progress=False)
+    )
     save_checkpoint(out, net, cfg, {"version": 0})
     return out
 

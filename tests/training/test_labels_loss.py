@@ -108,7 +108,7 @@ def test_warm_start_begins_from_the_given_weights(make_sequence) -> None:
     from telecam.training.loop import train_network
 
     cfg = ModelConfig(hidden=(16, 16))
-    data = TrainingSet.build([make_sequence(id=f"s{i}") for i in range(4)], cfg)
+    data = TrainingSet.build([make_sequence(id=f"s{i}") for i in range(4)], cfg, along=0)
     first = train_network(data, cfg, TrainConfig(epochs=1, progress=False, seed=0))
     again = train_network(
         data, cfg, TrainConfig(epochs=1, lr=1e-12, lr_final=1e-12, progress=False, seed=5), init=first
@@ -124,7 +124,7 @@ def test_training_is_deterministic_given_a_seed(make_sequence) -> None:
     from telecam.training.loop import train_network
 
     cfg = ModelConfig(hidden=(32, 32))
-    data = TrainingSet.build([make_sequence(id=f"s{i}", success=i % 3 > 0) for i in range(6)], cfg)
+    data = TrainingSet.build([make_sequence(id=f"s{i}", success=i % 3 > 0) for i in range(6)], cfg, along=0)
     runs = [train_network(data, cfg, TrainConfig(epochs=2, batch_size=4, progress=False, seed=s)) for s in (7, 7, 8)]
     same = [all(torch.equal(a, b) for a, b in zip(runs[0].parameters(), r.parameters(), strict=True)) for r in runs]
     assert same == [True, True, False]

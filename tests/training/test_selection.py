@@ -22,7 +22,7 @@ SMALL = ModelConfig(hidden=(32, 32, 32), motion_hidden=16, motion_dim=8)
 
 @pytest.fixture(scope="module")
 def data() -> TrainingSet:
-    return TrainingSet.build(generate(80, seed=5, style="novice"), SMALL)
+    return TrainingSet.build(generate(80, seed=5, style="novice"), SMALL, along=0)
 
 
 def test_the_split_is_stratified_disjoint_and_seeded() -> None:
@@ -41,7 +41,7 @@ def test_the_split_is_stratified_disjoint_and_seeded() -> None:
 
 @pytest.mark.parametrize("select", ["loss", "error"])
 def test_without_refit_the_kept_weights_are_the_best_epochs(data: TrainingSet, select: str) -> None:
-    cfg = TrainConfig(epochs=6, patience=0, select=select, refit=False, progress=False, precision="fp32")
+    cfg = TrainConfig(epochs=6, validation=0.15, patience=0, select=select, progress=False, precision="fp32")
     result = train_model(data, SMALL, cfg)
     assert [r.epoch for r in result.curve] == list(range(1, 7))
     measures = [r.val_loss if select == "loss" else r.val_error_deg for r in result.curve]
@@ -57,7 +57,7 @@ def test_without_refit_the_kept_weights_are_the_best_epochs(data: TrainingSet, s
 
 def test_refit_trains_on_everything_for_the_chosen_epochs(data: TrainingSet) -> None:
     """The refit is the run without a held-out split, for the chosen number of epochs."""
-    cfg = TrainConfig(epochs=5, patience=0, progress=False, precision="fp32")
+    cfg = TrainConfig(epochs=5, validation=0.15, patience=0, refit=True, progress=False, precision="fp32")
     result = train_model(data, SMALL, cfg)
     assert result.info()["refit"] is True and result.train_sequences == len(data)
     # bit for bit: a plain run on every sequence for the chosen epochs, on the 5-epoch schedule
@@ -79,7 +79,7 @@ def _planned(data: TrainingSet, cfg: TrainConfig, epochs: int) -> torch.nn.Modul
 
 def test_early_stopping_and_no_split(data: TrainingSet) -> None:
     # a learning rate too small to change anything: no epoch beats the first, so it stops at the second
-    cfg = TrainConfig(epochs=30, patience=1, lr=1e-12, lr_final=1e-12, progress=False, refit=False)
+    cfg = TrainConfig(epochs=30, validation=0.15, patience=1, lr=1e-12, lr_final=1e-12, progress=False)
     result = train_model(data, SMALL, cfg)
     assert result.stopped_early and len(result.curve) == 2 and result.best_epoch == 1
     none = train_model(data, SMALL, replace(cfg, validation=0.0, epochs=2))
@@ -88,13 +88,15 @@ def test_early_stopping_and_no_split(data: TrainingSet) -> None:
 
 
 def test_regression_selects_on_its_own_measure(data: TrainingSet) -> None:
-    result = train_model(data, replace(SMALL, variant="regression"), TrainConfig(epochs=3, progress=False))
+    result = train_model(
+        data, replace(SMALL, variant="regression"), TrainConfig(epochs=3, validation=0.15, progress=False)
+    )
     assert all(np.isfinite(r.val_error_deg) for r in result.curve)
 
 
 def test_cv_has_the_papers_row_and_the_kept_epochs() -> None:
     seqs = generate(90, seed=1)  # 60 training sequences a fold: 9 held out
-    tcfg = TrainConfig(epochs=3, progress=False)
+    tcfg = TrainConfig(epochs=3, validation=0.15, progress=False)
     rows = cross_validate(seqs, folds=3, variants=["contrastive-2s", "paper"], model_config=SMALL, train_config=tcfg)
     assert set(rows) == {"contrastive-2s", "paper"}
     assert all(1 <= r["best_epoch_mean"] <= 3 and r["n"] > 0 for r in rows.values())

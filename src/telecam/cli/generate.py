@@ -36,7 +36,7 @@ def register(subparsers: Any) -> None:
     p.add_argument("--n", type=int, default=None, help="how many sequences")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--style", default="steady",
-                   help="operator: a style or a frozen family (see --list-styles; default steady)")  # fmt: skip
+                   help="operator: a style, tuning or frozen family (see --list-styles; default steady)")  # fmt: skip
     p.add_argument("--out", default=None, help="output file, FILE.jsonl")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: the CPU count, at most 4)")
     p.add_argument(
@@ -44,7 +44,9 @@ def register(subparsers: Any) -> None:
         action="store_true",
         help="also print the ceilings (oracle with and without the history) and the stay-put baseline",
     )
-    p.add_argument("--list-styles", action="store_true", help="list the operators (styles, frozen families) and exit")
+    p.add_argument(
+        "--list-styles", action="store_true", help="list the operators (styles, tuning and frozen families) and exit"
+    )
     p.set_defaults(func=run)
 
 
@@ -80,7 +82,7 @@ def _write(out: str, n: int, seed: int, style: str, jobs: int) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``telecam generate`` with parsed ``args``; returns the exit code."""
-    from telecam.operators.catalogue import is_frozen, summaries
+    from telecam.operators.catalogue import is_frozen, is_tuning, summaries
 
     if args.list_styles:
         for line in summaries():
@@ -95,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
     jobs = args.jobs if args.jobs is not None else min(4, os.cpu_count() or 1)
     if jobs < 1:
         raise ConfigError(f"--jobs must be >= 1, got {jobs}")
-    kind = "frozen family" if is_frozen(args.style) else "style"
+    kind = "frozen family" if is_frozen(args.style) else "tuning family" if is_tuning(args.style) else "style"
     start = time.perf_counter()
     written = _write(args.out, args.n, args.seed, args.style, jobs)
     seconds = time.perf_counter() - start
@@ -103,17 +105,17 @@ def run(args: argparse.Namespace) -> int:
     what = f"{written} sequences of {kind} {args.style!r} (seed {args.seed})"
     print(f"wrote {what} to {args.out} in {seconds:.2f} s ({rate:.0f}/s)")
     if args.report:
-        _report(args.out, frozen=kind == "frozen family")
+        _report(args.out, blind=kind != "style")
     return 0
 
 
-def _report(path: str, frozen: bool = False) -> None:
+def _report(path: str, blind: bool = False) -> None:
     from telecam.data.jsonl import read_sequences
     from telecam.operators import blind_ceiling, ceiling, current_view_errors, error_summary, mean_view, view_errors
 
     seqs = read_sequences(path).sequences
     rows = {"oracle (knows the rule, sees the history)": ceiling(seqs)}
-    if not frozen:  # the pose-only oracle knows the styles' phases; a frozen family keeps its rule to itself
+    if not blind:  # the pose-only oracle knows the styles' phases; a tuning or frozen family keeps its rule to itself
         rows["oracle without the history (pose only)"] = blind_ceiling(seqs)
     rows["mean of the modes (a regressor that knew the rule)"] = error_summary(view_errors(seqs, mean_view))
     rows["stay at v_cur"] = error_summary(current_view_errors(seqs))

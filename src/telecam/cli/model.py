@@ -133,7 +133,9 @@ def cmd_train(args: argparse.Namespace) -> int:
         rank, world = distributed.rank_and_world()
         if rank == 0 and tcfg.progress:
             print(describe(tcfg.precision, device_name(tcfg.device), training=True), file=sys.stderr)
-        result = train_model(TrainingSet.build(seqs, mcfg), mcfg, replace(tcfg, progress=tcfg.progress and rank == 0))
+        result = train_model(
+            TrainingSet.build(seqs, mcfg, along=tcfg.along), mcfg, replace(tcfg, progress=tcfg.progress and rank == 0)
+        )
         agree = distributed.replicas_agree(result.network)
         if rank == 0:
             info = {"train": tcfg.to_json(), "sequences": len(seqs), "data": args.data or args.db, "version": 0,
@@ -157,7 +159,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
     net, cfg, _ = load_checkpoint(args.model)
     seqs = load_sequences(args.data, args.skip_invalid)
-    result = summarize(evaluate_network(net, cfg, TrainingSet.build(seqs, cfg)))
+    result = summarize(evaluate_network(net, cfg, TrainingSet.build(seqs, cfg, along=0)))
     print(json.dumps(result) if args.json else _table_with_ceiling({cfg.variant: result}, seqs))
     return 0
 
@@ -196,7 +198,7 @@ def cmd_cv(args: argparse.Namespace) -> int:
         return 0
     print(_table_with_ceiling(result, seqs))
     epochs = ", ".join(f"{k} {v['best_epoch_mean']:.1f}" for k, v in result.items())
-    print(f"({args.folds} folds in {seconds:.1f} s; mean epoch kept by model selection: {epochs})")
+    print(f"({args.folds} folds in {seconds:.1f} s; mean epoch kept: {epochs})")
     return 0
 
 

@@ -40,9 +40,17 @@ def train_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--select", choices=SELECTIONS, default=d.select, help="held-out measure that picks the epoch")
     p.add_argument(
-        "--no-refit",
-        action="store_true",
-        help="keep the chosen epoch's weights instead of training again on every sequence for that long",
+        "--along",
+        type=int,
+        default=d.along,
+        help=f"requests along each flight added to the training data (default {d.along}; 0: the recorded ones alone)",
+    )
+    p.add_argument(
+        "--refit",
+        action=argparse.BooleanOptionalAction,
+        default=d.refit,
+        help="after choosing the epoch, train again on every sequence for that long "
+        f"(default {'on' if d.refit else 'off'}: keep the chosen epoch's weights)",
     )
     precision_args(p, TRAIN_PRECISIONS)
     p.add_argument("--fp32", action="store_true", help="the same as --precision fp32")
@@ -92,7 +100,7 @@ def train_config(args: argparse.Namespace) -> TrainConfig:
     return TrainConfig(
         epochs=args.epochs, batch_size=args.batch_size, candidates=args.candidates, lr=args.lr,
         lr_final=min(TrainConfig().lr_final, args.lr), weight_decay=args.weight_decay, validation=args.validation,
-        patience=args.patience, select=args.select, refit=not args.no_refit, seed=args.seed,
+        patience=args.patience, select=args.select, refit=args.refit, along=args.along, seed=args.seed,
         precision=precision_of(args), device=args.device, progress=not args.quiet,
     )  # fmt: skip
 

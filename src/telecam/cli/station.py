@@ -42,7 +42,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--train-epochs",
         type=int,
         default=d.train_epochs,
-        help="most epochs per online training round (model selection picks fewer)",
+        help=f"epochs per online training round (default {d.train_epochs})",
     )
     p.add_argument(
         "--precision",

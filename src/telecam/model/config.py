@@ -20,7 +20,8 @@ VARIANTS = ("contrastive-2s", "contrastive-0s", "regression")
 class ModelConfig:
     """Everything needed to rebuild a model and its inputs (saved beside the weights).
 
-    ``hidden``: widths of F's hidden layers (paper: 3 x 512). ``motion_hidden``: E's one
+    ``hidden``: widths of F's hidden layers (paper: 3 x 512; telecam: 3 x 256, as accurate with the
+    requests along the flights and half the cost, docs/model.md). ``motion_hidden``: E's one
     hidden layer (paper: 256); ``motion_dim``: E's output width. ``history_s``: seconds of
     gripper motion E sees, resampled to ``history_steps`` poses. ``n_sphere``: Fibonacci
     points on the whole sphere, of which those in ``region`` are the candidates. ``features``:
@@ -30,7 +31,7 @@ class ModelConfig:
     """
 
     variant: str = "contrastive-2s"
-    hidden: tuple[int, ...] = (512, 512, 512)
+    hidden: tuple[int, ...] = (256, 256, 256)
     motion_hidden: int = 256
     motion_dim: int = 64
     history_s: float = 2.0

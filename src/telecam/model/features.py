@@ -18,11 +18,15 @@ Motion features (``history_steps x 4``): the gripper's displacement from its cur
 per ``MOTION_SCALE_M``), and its yaw change (1, radians).
 Candidate features (``CANDIDATE_DIM``): direction (3), its cosine to the current view (1), the
 cosine of its horizontal direction to the horizontal offset (1), its world horizontal direction
-(2, see ``world``), and — the last
+(2, see ``world``), the side it lies on (``sines``, features v6): the sine of the azimuth from
+the current view's and from the offset's horizontal direction to its own, times that direction's
+length (2); how it lies to the fingers' closing axis (``axis``, v6): ``cos 2a, sin 2a`` with ``a``
+the azimuth from the gripper's yaw to the candidate's (+1 along the axis, -1 across it) (2); and — the last
 ``MOTION_CANDIDATE_DIM``, derived from the history, so the networks without motion drop them —
-the cosine of its horizontal direction to the horizontal heading of the last motion (1). A view
-square to the axis of an error or a motion shows it best: these pairs say so directly, whatever
-the frame.
+the cosine and (``sines``) the sine of its horizontal direction to the horizontal heading of the
+last motion (2). Every relation between a candidate and a direction the state defines is given
+as these pairs, whatever the frame: a view square to the axis of an error or a motion shows it
+best, and which side of it an operator prefers is the sine's sign.
 
 The ``paper`` layout (:data:`LAYOUTS`) is exactly the paper's inputs, as a baseline for what the
 engineered ones add: the state is the current view (3 + radius 1), the gripper's position (3)
@@ -31,8 +35,9 @@ motion; a candidate is its direction (3). :data:`ABLATIONS` names each engineere
 ``telecam`` layout, so that a model can be trained without it (docs/model.md, the ablation):
 ``canonical`` (the target's own frame instead of the canonical one), ``yaw`` (the plain
 orientation of the paper instead of the symmetric yaw features), ``cosines`` (the offset and
-heading cosines of the candidates), ``size_weighting`` (unit directions), ``task``, ``opening`` and
-``world`` (features v4): where things are in the *world*, which the target's frame hides: the
+heading cosines of the candidates, and with them their sines), ``sines`` and ``axis`` (features
+v6, above), ``size_weighting`` (unit directions), ``task``, ``opening`` and ``world`` (features
+v4): where things are in the *world*, which the target's frame hides: the
 target's position on the table (x, y per ``WORKSPACE_SCALE_M``, in the state) and each
 candidate's world horizontal direction (2). The feasible region, the arms' bases and the
 operator's seat are fixed in the world, so which side of a symmetric cube is reachable or
@@ -42,9 +47,10 @@ The two directions (offset and heading) are unit vectors times how plain they ar
 ``min(1, size / scale)`` with ``OFFSET_SCALE_M`` and ``HEADING_SCALE_M``: the direction of a
 millimetre of offset or of hand tremor is noise, and a unit vector would present it as sure
 (and jump as the size crosses zero); both are zero for no offset or no motion, and so are the
-cosines computed from them. The default model (features v5, :data:`DEFAULT_ABLATE`) leaves this
-weighting and the ``world`` features out: they failed the ablation's rule on the frozen operator
-families; :func:`encode_state` itself computes what its ``ablate`` says (by default everything).
+cosines computed from them. The default model (:data:`DEFAULT_ABLATE`) leaves this weighting, the
+``world`` features and v6's ``sines`` and ``axis`` out: they did not pass the ablation's rule
+where they were measured on the frozen operator families (docs/model.md); :func:`encode_state`
+itself computes what its ``ablate`` says (by default everything).
 """
 
 from __future__ import annotations
@@ -76,15 +82,15 @@ __all__ = [
     "motion_dim",
 ]
 
-FEATURES_VERSION = 5
+FEATURES_VERSION = 6
 """The layout of the inputs below; bump it whenever they change (checkpoints record it)."""
 STATE_DIM = 19
-CANDIDATE_DIM = 8
-MOTION_CANDIDATE_DIM = 1
+CANDIDATE_DIM = 13
+MOTION_CANDIDATE_DIM = 2
 LAYOUTS = ("telecam", "paper")
-ABLATIONS = ("canonical", "yaw", "cosines", "size_weighting", "task", "opening", "world")
-DEFAULT_ABLATE: tuple[str, ...] = ("size_weighting", "world")
-"""The engineered features the default model leaves out (features v5): those that failed the
+ABLATIONS = ("canonical", "yaw", "cosines", "sines", "axis", "size_weighting", "task", "opening", "world")
+DEFAULT_ABLATE: tuple[str, ...] = ("axis", "sines", "size_weighting", "world")
+"""The engineered features the default model leaves out (features v6): those that failed the
 ablation's rule on the frozen operator families (docs/model.md, "Input layouts and the
 ablation"): a feature stays only if it helps on them on average and costs none of them more
 than 1 deg of mean error."""
@@ -124,7 +130,7 @@ def input_dims(layout: str = "telecam", ablate: tuple[str, ...] = ()) -> tuple[i
     """``(state, candidate, motion_candidate)`` widths of a layout with ``ablate`` removed.
 
     >>> input_dims(), input_dims("paper"), input_dims(ablate=("yaw",))
-    ((19, 8, 1), (13, 3, 0), (21, 8, 1))
+    ((19, 13, 2), (13, 3, 0), (21, 13, 2))
     """
     check_inputs(layout, ablate)
     if layout == "paper":
@@ -148,6 +154,9 @@ class EncodedState:
     heading: NDArray[np.float64]
     layout: str = "telecam"
     world: bool = True
+    axis: NDArray[np.float64] | None = None
+    """The gripper's closing axis, horizontal, local ``(cos psi, sin psi)``; None without ``axis``."""
+    sines: bool = True
 
 
 def _plain_orientation(frame: NDArray[np.float64], quaternion: NDArray[np.float64]) -> list[float]:
@@ -184,10 +193,10 @@ def encode_state(
     unit_only = "size_weighting" in ablate
     scale_g = max(horizontal, 1e-12 if unit_only else OFFSET_SCALE_M)
     towards = [-gx / scale_g, -gy / scale_g]
+    psi = float(quat_to_yaw(s.gripper.quaternion)) - math.atan2(frame[1, 0], frame[0, 0])
     if "yaw" in ablate:
         yaw = _plain_orientation(frame, s.gripper.quaternion)
     else:
-        psi = float(quat_to_yaw(s.gripper.quaternion)) - math.atan2(frame[1, 0], frame[0, 0])
         m = math.lcm(2, int(s.target.symmetry))
         yaw = [math.sin(2 * psi), math.cos(2 * psi), math.sin(m * psi), math.cos(m * psi)]
     task = [0.0, 0.0]
@@ -207,9 +216,11 @@ def encode_state(
         towards_c, heading_c = np.zeros(2), np.zeros(2)
     else:
         towards_c, heading_c = np.array(towards), np.array(heading)
+    axis = None if "axis" in ablate else np.array([math.cos(psi), math.sin(psi)])
     return EncodedState(
-        frame, np.array(state, dtype=np.float32), motion, np.array(view), towards_c, heading_c, world=world
-    )
+        frame, np.array(state, dtype=np.float32), motion, np.array(view), towards_c, heading_c, world=world,
+        axis=axis, sines="sines" not in ablate,
+    )  # fmt: skip
 
 
 def _motion(s: ManipulationState, frame: NDArray[np.float64], history_s: float, steps: int) -> F32:
@@ -247,12 +258,23 @@ def encode_candidates(enc: EncodedState, directions: NDArray[np.float64]) -> F32
     local = directions @ enc.frame  # rows: frame.T @ d
     if enc.layout == "paper":
         return local.astype(np.float32)
-    out = np.empty((len(directions), CANDIDATE_DIM), dtype=np.float32)
+    out = np.zeros((len(directions), CANDIDATE_DIM), dtype=np.float32)
     out[:, :3] = local
     out[:, 3] = local @ enc.view
-    flat = np.hypot(local[:, 0], local[:, 1])
-    flat = np.maximum(flat, 1e-9)
-    out[:, 4] = (local[:, :2] @ enc.offset) / flat
-    out[:, 5:7] = directions[:, :2] if enc.world else 0.0  # the world's horizontal direction
-    out[:, 7] = (local[:, :2] @ enc.heading) / flat
+    flat = np.maximum(np.hypot(local[:, 0], local[:, 1]), 1e-9)
+    cx, cy = local[:, 0] / flat, local[:, 1] / flat  # the candidate's horizontal unit direction
+    out[:, 4] = cx * enc.offset[0] + cy * enc.offset[1]
+    if enc.world:
+        out[:, 5:7] = directions[:, :2]  # the world's horizontal direction
+    if enc.sines:  # the side: sin of the azimuth from the reference to the candidate, times its length
+        out[:, 7] = enc.view[0] * cy - enc.view[1] * cx
+        out[:, 8] = enc.offset[0] * cy - enc.offset[1] * cx
+    if enc.axis is not None:  # along (+1) or across (-1) the fingers' closing axis, and which way round
+        along = cx * enc.axis[0] + cy * enc.axis[1]
+        across = enc.axis[0] * cy - enc.axis[1] * cx
+        out[:, 9] = along * along - across * across
+        out[:, 10] = 2.0 * along * across
+    out[:, 11] = cx * enc.heading[0] + cy * enc.heading[1]
+    if enc.sines:
+        out[:, 12] = enc.heading[0] * cy - enc.heading[1] * cx
     return out

@@ -2,7 +2,7 @@
 
 Eager ``nn.Linear`` in bfloat16 hands oneDNN plain ``(out, in)`` weights, which it re-blocks on
 every call, and runs the bias and the ReLU as separate passes over the activations. For the
-predictor (the few hundred feasible candidates through ``-> 512 -> 512 -> 512 -> 1``) that is
+predictor (the few hundred feasible candidates through ``-> 256 -> 256 -> 256 -> 1``) that is
 most of the time: here the weights are re-blocked once, for the batch size the predictor uses,
 and each layer is one fused matmul + bias + ReLU (AMX on CPUs that have it). Where the fused
 operators are missing (a PyTorch built without oneDNN, another backend), or a packed layer

@@ -2,8 +2,8 @@
 
 PyTorch's dynamic quantisation (``torch.ao``, fbgemm or x86 kernels; AVX2 is enough) stores each
 weight as int8 with one scale per layer and quantises the activations of every call on the
-fly. On an AVX2-only CPU the trunk's two 512 x 512 layers over 269 candidates take about half
-float32's time. ``torch.ao.quantization`` is marked deprecated in favour of ``torchao``: it is
+fly. On an AVX2-only CPU the trunk's two 512 x 512 layers (the paper's size) over 269 candidates
+take about half float32's time. ``torch.ao.quantization`` is marked deprecated in favour of ``torchao``: it is
 only reached through :func:`quantize_linear`, and :func:`telecam.model.precision.cpu_capability`
 probes it once, so a PyTorch without it falls back to float32 instead of failing.
 """

@@ -1,7 +1,8 @@
 """Coarse-to-fine search over the candidates: score a spread-out subset, then refine around the best.
 
-The predictor's cost is the trunk's two 512 x 512 layers per scored candidate, and a float32
-CPU without AMX has a floor of about 2 ms for all 269 feasible candidates (2 cores). The
+The predictor's cost is the trunk's hidden layers per scored candidate (two 256 x 256 by default,
+512 x 512 in the paper's size, where a float32 CPU without AMX has a floor of about 2 ms for all
+269 feasible candidates on 2 cores). The
 scores vary smoothly over the sphere (a label covers ``D_T`` = 10 deg around a view, about two
 candidate spacings), so most candidates need not be scored to find the best one: the search
 scores a coarse subset (one in eight, spread by farthest-point sampling, about 13 deg apart),

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from telecam.errors import ConfigError, UnknownChoiceError
+from telecam.training.config import TrainConfig
 
 __all__ = ["MIN_TOKEN_LENGTH", "StationConfig", "is_loopback"]
 
@@ -47,9 +48,10 @@ class StationConfig:
     ``gripper_speed`` m/s and ``yaw_rate`` rad/s at full input.
     Data and learning: the SQLite ``db``, the serving ``model`` folder (``None``: the default
     model), ``swap_every`` recorded interactions between weight swaps, ``train`` (run the online
-    trainer), ``train_epochs`` per round, ``train_data`` (extra JSONL records the trainer learns
-    from besides the database; ``None``: the default model's demonstrations when that model
-    serves), ``checkpoints`` (folder of the trainer's checkpoints; ``None``: beside ``db``).
+    trainer), ``train_epochs`` per round (by default ``TrainConfig``'s), ``train_data`` (extra
+    JSONL records the trainer learns from besides the database; ``None``: the default model's
+    demonstrations when that model serves), ``checkpoints`` (folder of the trainer's checkpoints;
+    ``None``: beside ``db``).
     A study with people (``None``: none; see :mod:`telecam.station.study_desk`): ``study``
     (``"study1"`` or ``"study2"``, served at ``/study``; the model stays fixed, so ``train`` must
     be false), ``participant`` (the ID the printed link opens; the page asks when ``None``),
@@ -76,7 +78,7 @@ class StationConfig:
     model: Path | None = None
     swap_every: int = 5
     train: bool = True
-    train_epochs: int = 40
+    train_epochs: int = TrainConfig.epochs
     precision: str = "auto"
     device: str = "auto"
     train_data: Path | None = None

@@ -125,7 +125,7 @@ def ensure_default_model(
 
     seqs = read_sequences(data).sequences
     mcfg = ModelConfig(variant=str(r["variant"]))
-    result = train_model(TrainingSet.build(seqs, mcfg), mcfg, tcfg, on_epoch=_progress(say))
+    result = train_model(TrainingSet.build(seqs, mcfg, along=tcfg.along), mcfg, tcfg, on_epoch=_progress(say))
     info = {"train": tcfg.to_json(), "sequences": len(seqs), "data": str(data), "version": 0,
             "training": result.info(), "recipe": reproduce_command(target, recipe)}  # fmt: skip
     save_checkpoint(target, result.network, mcfg, info)

@@ -8,7 +8,8 @@ time nobody else wants), on one torch thread, so the video stream keeps its CPU.
 Whenever the database holds records it has not trained on, it trains a model of the serving
 model's configuration on the base records (e.g. the default model's simulated demonstrations)
 plus every database record, through
-:func:`telecam.training.loop.train_model` (with model selection on a held-out share), and
+:func:`telecam.training.loop.train_model` (with the requests along the flights, and model
+selection where the training settings ask for it), and
 writes a checkpoint ``v0001``, ``v0002``, ...
 into its folder, then points ``latest.json`` at it. Both steps are atomic (write aside, then
 rename), so a reader never sees half a checkpoint.
@@ -164,7 +165,7 @@ def train_forever(settings: TrainerSettings, stop_file: str) -> None:
             _wait(stop, parent, settings.poll_s)
             continue
         start = time.perf_counter()
-        result = train_model(TrainingSet.build([*base, *records], mcfg), mcfg, tcfg, init=network)
+        result = train_model(TrainingSet.build([*base, *records], mcfg, along=tcfg.along), mcfg, tcfg, init=network)
         network = result.network
         seconds = time.perf_counter() - start
         name = f"v{version:04d}"

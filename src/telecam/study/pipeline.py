@@ -3,7 +3,7 @@
 1. the participants (seeded, :func:`~telecam.study.styles.draw_participants`) each fly
    ``demo_trials`` manual trials on random layouts; their attempts become telecam-sequence v1
    records (through the workplace's recorder, i.e. :func:`telecam.data.state.record_attempt`);
-2. a viewpoint model (the paper's 3 x 512 MLP, :class:`~telecam.model.config.ModelConfig`) is
+2. a viewpoint model (the default :class:`~telecam.model.config.ModelConfig`, 3 x 256) is
    trained on those records (:func:`telecam.training.loop.train_network`), unless a model is given
    or no condition needs one;
 3. every participant runs the design (:mod:`telecam.study.sessions`), the model fixed;
@@ -62,9 +62,10 @@ Progress = Callable[[str, int, int], None]
 class PipelineConfig:
     """What to run: the ``design``; ``demo_trials`` manual demonstration trials per participant;
     ``train`` a model on them (when a condition needs one and no ``model`` folder is given);
-    ``epochs`` of training (:class:`~telecam.training.config.TrainConfig`'s default, 40: on the
-    participants' demonstrations 20 left the held-out error 2 degrees higher, 80 gained nothing;
-    see ``docs/study.md``); ``workers`` processes; ``max_trial_s``; ``out`` folder (or none);
+    ``epochs`` of training (:class:`~telecam.training.config.TrainConfig`'s default, 25 with the
+    requests along the flights; before them it was 40, chosen on the participants'
+    demonstrations, where 20 left the held-out error 2 degrees higher, see ``docs/study.md``);
+    ``workers`` processes; ``max_trial_s``; ``out`` folder (or none);
     ``perception``, the participants' noise model (the calibrated default, ``docs/study.md``)."""
 
     design: StudyDesign
@@ -101,7 +102,7 @@ class StudyRun:
 
 
 def train_on_records(records: list[ControlSequence], out: Path, *, epochs: int, seed: int) -> dict[str, Any]:
-    """Train the paper's model on ``records`` and save it as a checkpoint folder ``out``; facts."""
+    """Train the default model on ``records`` and save it as a checkpoint folder ``out``; facts."""
     from telecam.model.checkpoint import save_checkpoint
     from telecam.model.config import ModelConfig
     from telecam.training.dataset import TrainingSet
@@ -115,8 +116,8 @@ def train_on_records(records: list[ControlSequence], out: Path, *, epochs: int, 
     threads = torch.get_num_threads()
     torch.set_num_threads(TRAIN_THREADS)
     try:
-        data = TrainingSet.build(records, config)
-        network = train_network(data, config, TrainConfig(epochs=epochs, seed=seed, progress=False))
+        tcfg = TrainConfig(epochs=epochs, seed=seed, progress=False)
+        network = train_network(TrainingSet.build(records, config, along=tcfg.along), config, tcfg)
     finally:
         torch.set_num_threads(threads)
     info = {"source": "telecam study: the participants' manual demonstrations", "records": len(records)}

@@ -33,22 +33,25 @@ class TrainConfig:
     stops after ``patience`` epochs without a better one (0 = never early), and with ``refit`` a
     second run trains on every sequence for the chosen number of epochs (else the chosen epoch's
     weights are kept).
+    ``along``: requests along each flight added to the training sequences
+    (:mod:`telecam.training.augment`; 0 = the recorded requests alone, as in the paper).
     ``precision`` (:data:`~telecam.model.precision.TRAIN_PRECISIONS`): ``auto`` is bfloat16
     autocast where the CPU has it natively, float32 elsewhere; ``device``: ``auto`` is CUDA when
     present.
     """
 
-    epochs: int = 40
+    epochs: int = 25
     batch_size: int = 16
     candidates: int = 32
     lr: float = 1e-3
     lr_final: float = 1e-4
     weight_decay: float = 0.0
-    validation: float = 0.15
-    patience: int = 10
+    validation: float = 0.0
+    patience: int = 5
     select: str = "error"
-    refit: bool = True
+    refit: bool = False
     seed: int = 0
+    along: int = 9
     precision: str = "auto"
     device: str = "auto"
     progress: bool = True
@@ -65,6 +68,8 @@ class TrainConfig:
             raise ConfigError(f"weight_decay must be finite and >= 0, got {self.weight_decay}")
         if not (math.isfinite(self.validation) and 0.0 <= self.validation < 0.5):
             raise ConfigError(f"validation must be a share in [0, 0.5), got {self.validation}")
+        if isinstance(self.along, bool) or not isinstance(self.along, int) or self.along < 0:
+            raise ConfigError(f"along must be an integer >= 0 requests per flight, got {self.along!r}")
         if self.patience < 0:
             raise ConfigError(f"patience must be >= 0 epochs, got {self.patience}")
         if self.select not in SELECTIONS:

@@ -1,8 +1,9 @@
 """k-fold cross-validation of the three variants (paper Table 1).
 
-Each fold's model is trained with model selection on a held-out share of that fold's training
-part (:mod:`telecam.training.selection`): the test fold never takes part in training or in the
-choice of epoch.
+Each fold's model is trained on that fold's training sequences and the requests along their
+flights (:mod:`telecam.training.augment`), with model selection on a held-out share of them
+where the training settings ask for it (:mod:`telecam.training.selection`); the test fold, its
+recorded requests alone, never takes part in training or in the choice of epoch.
 """
 
 from __future__ import annotations
@@ -52,12 +53,15 @@ def row_config(base: ModelConfig, row: str) -> ModelConfig:
 class _Folds:
     """The inputs of every row and the folds, built once (in each worker process too)."""
 
-    def __init__(self, sequences: Sequence[ControlSequence], configs: dict[str, ModelConfig], splits: list[np.ndarray]):
+    def __init__(
+        self, sequences: Sequence[ControlSequence], configs: dict[str, ModelConfig], splits: list[np.ndarray],
+        along: int,
+    ):  # fmt: skip
         self.configs = configs
         self.built: dict[tuple[str, tuple[str, ...]], TrainingSet] = {}  # the inputs do not depend on the variant
         for cfg in configs.values():
             if (cfg.features, cfg.ablate) not in self.built:
-                self.built[(cfg.features, cfg.ablate)] = TrainingSet.build(sequences, cfg)
+                self.built[(cfg.features, cfg.ablate)] = TrainingSet.build(sequences, cfg, along=along)
         self.n = len(sequences)
         self.splits = splits
 
@@ -66,10 +70,10 @@ class _Folds:
         cfg = self.configs[row]
         data = self.built[(cfg.features, cfg.ablate)]
         test = self.splits[k]
-        train_idx = torch.from_numpy(np.setdiff1d(np.arange(self.n), test))
-        result = train_model(data.subset(train_idx), cfg, replace(tcfg, seed=tcfg.seed + k))
+        train = data.from_origins(np.setdiff1d(np.arange(self.n), test))  # with the requests along their flights
+        result = train_model(train, cfg, replace(tcfg, seed=tcfg.seed + k))
         return evaluate_network(
-            result.network, cfg, data.subset(torch.from_numpy(test)), result.precision
+            result.network, cfg, data.from_origins(test, derived=False), result.precision
         ), result.best_epoch
 
 
@@ -80,7 +84,7 @@ def _start_worker(sequences: list[ControlSequence], configs: dict[str, ModelConf
                   tcfg: TrainConfig, threads: int) -> None:  # fmt: skip
     global _WORKER
     torch.set_num_threads(threads)
-    _WORKER = (_Folds(sequences, configs, splits), tcfg)
+    _WORKER = (_Folds(sequences, configs, splits, tcfg.along), tcfg)
 
 
 def _work(job: tuple[int, str]) -> tuple[np.ndarray, int]:
@@ -119,7 +123,7 @@ def cross_validate(
     bar = tqdm(total=len(jobs_list), desc="cv", unit="model", disable=(not progress) or None, leave=False)
     results: list[tuple[np.ndarray, int]] = []
     if jobs == 1:
-        plan = _Folds(sequences, configs, splits)
+        plan = _Folds(sequences, configs, splits, tcfg.along)
         for k, v in jobs_list:
             results.append(plan.run(k, v, tcfg))
             bar.update()

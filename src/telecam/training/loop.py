@@ -224,11 +224,17 @@ def train_model(
     precision = resolve_precision(config.precision, device, training=True)
     if not model_config.contrastive:
         data = data.subset(torch.nonzero(data.success).squeeze(1))
-    train_idx, held_idx = validation_split(data.task.numpy(), data.success.numpy(), config.validation, config.seed)
-    held = data.subset(torch.from_numpy(held_idx)).to(device) if len(held_idx) else None
+    # the split is of the recorded sequences; a derived request goes where its origin goes, and the
+    # held-out part is the recorded requests alone
+    recorded = data.recorded()
+    train_idx, held_idx = validation_split(
+        recorded.task.numpy(), recorded.success.numpy(), config.validation, config.seed
+    )
+    held = recorded.subset(torch.from_numpy(held_idx)).to(device) if len(held_idx) else None
     common = dict(planned_epochs=config.epochs, precision=precision, device=device, init=init,
                   on_epoch=on_epoch, start_time=start_time)  # fmt: skip
-    first = _fit(data.subset(torch.from_numpy(train_idx)).to(device), held, model_config, config,
+    train = data if held is None else data.from_origins(recorded.origin[train_idx])
+    first = _fit(train.to(device), held, model_config, config,
                  epochs=config.epochs, label="train", **common)  # type: ignore[arg-type]  # fmt: skip
     refit = held is not None and config.refit
     if refit:
@@ -241,13 +247,13 @@ def train_model(
         network=network,
         best_epoch=first.best_epoch,
         curve=first.curve,
-        train_sequences=len(data) if refit else len(train_idx),
+        train_sequences=len(recorded) if refit else len(train_idx),
         validation_sequences=0 if held is None else len(held),
         precision=precision,
         device=str(device),
         stopped_early=first.stopped_early,
         seconds=time.perf_counter() - start_time,
-        extra={"refit": refit},
+        extra={"refit": refit, "derived_requests": int((data if refit else train).derived.sum())},
     )
 
 
