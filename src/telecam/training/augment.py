@@ -25,6 +25,7 @@ import numpy as np
 
 from telecam.data.record import ControlSequence
 from telecam.errors import ConfigError
+from telecam.geometry.distance import angle_between
 from telecam.geometry.spherical import rad
 from telecam.training.labels import D_T_DEG
 
@@ -58,9 +59,8 @@ def requests_along(seq: ControlSequence, n: int) -> list[ControlSequence]:
     if n == 0 or len(traj) < 3:
         return []
     off = seq.camera_offsets
-    d = off / np.linalg.norm(off, axis=1, keepdims=True)
-    cum = np.concatenate([[0.0], np.cumsum(np.arccos(np.clip(np.sum(d[1:] * d[:-1], axis=1), -1.0, 1.0)))])
-    outside = np.flatnonzero(d @ d[-1] < np.cos(rad(D_T_DEG)))  # rows farther than D_T from the final view
+    cum = np.concatenate([[0.0], np.cumsum(angle_between(off[1:], off[:-1]))])  # arc length along the flight
+    outside = np.flatnonzero(angle_between(off, off[-1]) > rad(D_T_DEG))  # rows farther than D_T from the end
     if cum[-1] < rad(MIN_FLIGHT_DEG) or not len(outside):
         return []
     usable = cum[outside[-1]]  # the arc before the flight enters D_T of the final view for good
