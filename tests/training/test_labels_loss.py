@@ -128,3 +128,19 @@ def test_training_is_deterministic_given_a_seed(make_sequence) -> None:
     runs = [train_network(data, cfg, TrainConfig(epochs=2, batch_size=4, progress=False, seed=s)) for s in (7, 7, 8)]
     same = [all(torch.equal(a, b) for a, b in zip(runs[0].parameters(), r.parameters(), strict=True)) for r in runs]
     assert same == [True, True, False]
+
+
+def test_every_candidate_of_a_stratum_is_drawn_equally_often() -> None:
+    """Uniform within each stratum: each seen (unseen) candidate is picked with its stratum's
+    inclusion probability, wherever it sits in the row."""
+    n, m, rounds = 60, 16, 4000
+    seen = torch.zeros(1, n, dtype=torch.bool)
+    seen[0, ::3] = True  # 20 seen, spread over the row
+    gen = torch.Generator().manual_seed(3)
+    counts = torch.zeros(n)
+    for _ in range(rounds):
+        idx, prob = sample_candidates(seen, m, gen)
+        counts[idx[0]] += 1
+    p = {bool(s): float(pr) for s, pr in zip(seen.gather(1, idx)[0], prob[0], strict=True)}
+    expected = torch.where(seen[0], p[True], p[False]) * rounds
+    assert torch.all((counts - expected).abs() < 4 * expected.sqrt())

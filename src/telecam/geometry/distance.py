@@ -38,7 +38,9 @@ def angle_to_path(points: ArrayLike, path: ArrayLike) -> NDArray[np.float64]:
     """
     p = unit(np.atleast_2d(np.asarray(points, dtype=np.float64)))
     c = unit(np.atleast_2d(np.asarray(path, dtype=np.float64)))
-    best = angle_between(p[:, None, :], c[None, :, :]).min(axis=1)
+    # to the samples: the chord's angle, 2 asin(|p - c| / 2), accurate for small and large angles
+    chord = np.linalg.norm(p[:, None, :] - c[None, :, :], axis=-1)
+    best = 2.0 * np.arcsin(np.clip(chord / 2.0, 0.0, 1.0)).min(axis=1)
     if len(c) < 2:
         return best
     a, b = c[:-1], c[1:]
@@ -48,12 +50,11 @@ def angle_to_path(points: ArrayLike, path: ArrayLike) -> NDArray[np.float64]:
     if not ok.any():
         return best
     a, b, n = a[ok], b[ok], normal[ok] / nn[ok, None]
-    # Project each point onto each arc's great circle, then check it falls between a and b.
+    # A point's projection onto an arc's great circle, p - (p.n) n, falls between a and b when it
+    # is on the inner side of both planes through n and an end: (n x a).p >= 0 and (b x n).p >= 0
+    # (the projection's n-component drops out, as both normals are orthogonal to n).
     s = p @ n.T  # (N, S): sine of the angle off the great circle
-    proj = unit(p[:, None, :] - s[..., None] * n[None, :, :])
-    between = (np.einsum("nsk,sk->ns", np.cross(a[None], proj), n) >= 0) & (
-        np.einsum("nsk,sk->ns", np.cross(proj, b[None]), n) >= 0
-    )
+    between = (p @ np.cross(n, a).T >= 0) & (p @ np.cross(b, n).T >= 0)
     off = np.arcsin(np.clip(np.abs(s), 0.0, 1.0))
     off = np.where(between, off, np.inf)
     return np.minimum(best, off.min(axis=1))

@@ -54,7 +54,7 @@ class ViewpointScorer(nn.Module):
         self.candidate_in = nn.Linear(self.candidate_dim, width, bias=False)
         layers: list[nn.Module] = []
         for a, b in zip(config.hidden[:-1], config.hidden[1:], strict=True):
-            layers += [nn.Linear(a, b), nn.ReLU()]
+            layers += [nn.Linear(a, b), nn.ReLU(inplace=True)]
         layers.append(nn.Linear(config.hidden[-1], 1))
         self.trunk = nn.Sequential(*layers)
 
@@ -112,7 +112,7 @@ class RegressionNet(nn.Module):
         layers: list[nn.Module] = []
         width = input_dims(config.features, config.ablate)[0] + config.motion_dim
         for h in config.hidden:
-            layers += [nn.Linear(width, h), nn.ReLU()]
+            layers += [nn.Linear(width, h), nn.ReLU(inplace=True)]
             width = h
         layers.append(nn.Linear(width, 3))
         self.net = nn.Sequential(*layers)

@@ -35,13 +35,16 @@ def sample_candidates(seen: torch.Tensor, m: int, generator: torch.Generator) ->
     floor = math.ceil(UNSEEN_SHARE * m)
     m_unseen = torch.minimum(n_unseen, torch.clamp(m - n_seen, min=floor))
     m_seen = m - m_unseen  # <= n_seen, since n_seen + n_unseen = n > m
-    rank_seen = torch.where(seen, u, 2.0).argsort(1).argsort(1)
-    rank_unseen = torch.where(seen, 2.0, u).argsort(1).argsort(1)
-    chosen = torch.where(seen, rank_seen < m_seen[:, None], rank_unseen < m_unseen[:, None])
-    idx = (chosen.float() * 2.0 + seen.float() + 0.5 * u).topk(m, dim=1).indices  # the chosen, seen first
+    # the m largest draws among each stratum, largest first: the first k of them are a uniform
+    # draw of k without replacement from that stratum (two top-k cost less than one sort)
+    top_seen = torch.where(seen, u, -1.0).topk(m, 1).indices
+    top_unseen = torch.where(seen, -1.0, u).topk(m, 1).indices
+    j = torch.arange(m).expand(b, m)
+    first = j < m_seen[:, None]
+    idx = torch.where(first, top_seen, top_unseen.gather(1, (j - m_seen[:, None]).clamp(min=0)))
     p_seen = m_seen.float() / n_seen.clamp(min=1).float()
     p_unseen = m_unseen.float() / n_unseen.clamp(min=1).float()
-    prob = torch.where(seen.gather(1, idx), p_seen[:, None], p_unseen[:, None])
+    prob = torch.where(first, p_seen[:, None], p_unseen[:, None])
     return idx, prob
 
 
