@@ -22,6 +22,7 @@ COMMAND_MODULES = (
     "telecam.cli.bench",
     "telecam.cli.generate",
     "telecam.cli.sim",
+    "telecam.cli.arms",
     "telecam.cli.camera",
     "telecam.cli.station",
     "telecam.cli.study",

@@ -16,18 +16,23 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
-from telecam.errors import ConfigError
+from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.sim import constants as C
+from telecam.sim.arms.layout import CAMERA_ARM, GRIPPER_ARM, GRIPPER_FLANGE_OFFSET
+from telecam.sim.arms.mjcf import ARM_CAMERA, arm_actuators, arm_body, arm_excludes, camera_tool
+from telecam.sim.arms.ur import UR10E, UR16E
 from telecam.sim.tasks import Placement, TaskSpec
 
 __all__ = [
     "ARM_ACTUATORS",
+    "ARM_CAMERA",
     "ARM_JOINTS",
     "FINGER_ACTUATOR",
     "FINGER_JOINTS",
     "GRIPPER_BODY",
     "PAD_GEOMS",
     "RED_CUBE",
+    "RIGS",
     "TARGET_MARK",
     "TCP_SITE",
     "build_mjcf",
@@ -35,6 +40,8 @@ __all__ = [
     "support_index",
 ]
 
+RIGS = ("floating", "ur")
+"""What carries the gripper and the camera: the floating 4-DoF gripper and the ideal camera, or the two UR arms."""
 RED_CUBE = "red_cube"
 GRIPPER_BODY = "gripper"
 ARM_JOINTS = ("gripper_x", "gripper_y", "gripper_z", "gripper_yaw")
@@ -130,6 +137,7 @@ def _finger(side: str, sign: int) -> str:
 
 
 def _gripper() -> str:
+    """The floating gripper: the gripper's body carried by three slides and a hinge about z."""
     lo, hi = C.WORKSPACE_LOW, C.WORKSPACE_HIGH
     axes = ("1 0 0", "0 1 0", "0 0 1")
     slides = "".join(
@@ -137,19 +145,36 @@ def _gripper() -> str:
         for i, (j, a) in enumerate(zip(ARM_JOINTS[:3], axes, strict=True))
     )
     yaw = f'<joint name="{ARM_JOINTS[3]}" type="hinge" axis="0 0 1" limited="false" armature="{_f(C.ARM_ARMATURE)}"/>'
+    return f'<body name="{GRIPPER_BODY}" gravcomp="1">{slides}{yaw}{_gripper_parts()}</body>'
+
+
+def _gripper_parts() -> str:
+    """The gripper's TCP site, palm, wrist and fingers, in its body's frame (origin at the TCP)."""
     finger_top = -C.FINGER_TIP_BELOW_TCP + 2 * C.FINGER_HALF_SIZE[2]
     palm_z = finger_top + C.PALM_HALF_SIZE[2]
     wrist_z = finger_top + 2 * C.PALM_HALF_SIZE[2] + C.WRIST_HALF_LENGTH
     return (
-        f'<body name="{GRIPPER_BODY}" gravcomp="1">{slides}{yaw}'
         f'<site name="{TCP_SITE}" size="0.003" rgba="1 1 0 0"/>'
         f'<geom name="palm" type="box" pos="0 0 {_f(palm_z)}" size="{_f(C.PALM_HALF_SIZE)}" '
         f'mass="{_f(C.GRIPPER_MASS)}" rgba="{_f(C.GRIPPER_COLOUR)}" {_contact(C.CUBE_FRICTION)}/>'
         f'<geom name="wrist" type="cylinder" pos="0 0 {_f(wrist_z)}" '
         f'size="{_f((C.WRIST_RADIUS, C.WRIST_HALF_LENGTH))}" mass="0.1" rgba="{_f(C.GRIPPER_COLOUR)}" '
         f'contype="0" conaffinity="0"/>'
-        f"{_finger('left', 1)}{_finger('right', -1)}</body>"
+        f"{_finger('left', 1)}{_finger('right', -1)}"
     )
+
+
+def _two_arms(width: int, height: int) -> str:
+    """The UR16e with the gripper on its flange and the UR10e with the camera on its flange."""
+    gripper = (
+        f'<body name="{GRIPPER_BODY}" pos="0 0 {_f(GRIPPER_FLANGE_OFFSET)}" quat="0 1 0 0" gravcomp="1">'
+        f"{_gripper_parts()}</body>"
+    )
+    return arm_body(UR16E, GRIPPER_ARM, gripper) + arm_body(UR10E, CAMERA_ARM, camera_tool(width, height))
+
+
+def _two_arm_actuators_and_excludes() -> tuple[str, str]:
+    return arm_actuators(GRIPPER_ARM) + arm_actuators(CAMERA_ARM), arm_excludes(GRIPPER_ARM) + arm_excludes(CAMERA_ARM)
 
 
 def _actuators() -> str:
@@ -163,11 +188,14 @@ def _actuators() -> str:
         f'<position name="{ARM_ACTUATORS[3]}" joint="{ARM_JOINTS[3]}" kp="{_f(C.YAW_KP)}" kv="{_f(C.YAW_KV)}" '
         f'ctrllimited="false" forcerange="{_f((-C.YAW_TORQUE_NM, C.YAW_TORQUE_NM))}"/>'
     )
-    out.append(
+    return "".join(out) + _finger_actuator()
+
+
+def _finger_actuator() -> str:
+    return (
         f'<position name="{FINGER_ACTUATOR}" joint="{FINGER_JOINTS[0]}" kp="{_f(C.FINGER_KP)}" kv="{_f(C.FINGER_KV)}" '
         f'ctrlrange="0 {_f(C.FINGER_TRAVEL)}" forcerange="{_f((-C.GRIP_FORCE_N, C.GRIP_FORCE_N))}"/>'
     )
-    return "".join(out)
 
 
 def support_index(spec: TaskSpec) -> int | None:
@@ -181,13 +209,21 @@ def support_index(spec: TaskSpec) -> int | None:
     raise ConfigError(f"task {spec.name!r}: no cube carries the place target at level {t.level}")
 
 
-def build_mjcf(spec: TaskSpec, width: int = C.DEFAULT_WIDTH, height: int = C.DEFAULT_HEIGHT) -> str:
+def build_mjcf(
+    spec: TaskSpec, width: int = C.DEFAULT_WIDTH, height: int = C.DEFAULT_HEIGHT, rig: str = "floating"
+) -> str:
     """MJCF text of the workplace for ``spec``, with an offscreen buffer of ``width`` x ``height`` pixels.
+
+    ``rig``: ``"floating"`` (the gripper on three slides and a hinge, the default) or ``"ur"`` (the
+    paper's two arms: the gripper on the UR16e's flange, the camera :data:`ARM_CAMERA` on the UR10e's,
+    see :mod:`telecam.sim.arms`).
 
     >>> from telecam.sim.tasks import task_spec
     >>> "red_cube" in build_mjcf(task_spec("pick"), 160, 90)
     True
     """
+    if rig not in RIGS:
+        raise UnknownChoiceError("rig", rig, RIGS)
     if not (16 <= width <= 8192 and 16 <= height <= 8192):
         raise ConfigError(f"render size must be 16..8192 pixels each, got {width}x{height}")
     support = support_index(spec)
@@ -220,6 +256,11 @@ def build_mjcf(spec: TaskSpec, width: int = C.DEFAULT_WIDTH, height: int = C.DEF
         f'<equality><joint joint1="{FINGER_JOINTS[1]}" joint2="{FINGER_JOINTS[0]}" polycoef="0 1 0 0 0" '
         f'solref="0.004 1"/></equality>'
     )
+    if rig == "floating":
+        actuators, excludes = _actuators(), ""
+    else:
+        arm_actuators, excludes = _two_arm_actuators_and_excludes()
+        actuators = arm_actuators + _finger_actuator()
     return f"""<mujoco model="telecam-{spec.name}">
 <compiler angle="radian" autolimits="true"/>
 {option}
@@ -231,10 +272,10 @@ def build_mjcf(spec: TaskSpec, width: int = C.DEFAULT_WIDTH, height: int = C.DEF
 {_table()}{table_mark}
 {_cube(RED_CUBE, spec.red, C.RED)}
 {"".join(cubes)}
-{_gripper()}
+{_gripper() if rig == "floating" else _two_arms(width, height)}
 </worldbody>
-<contact><exclude body1="finger_left" body2="finger_right"/></contact>
+<contact><exclude body1="finger_left" body2="finger_right"/>{excludes}</contact>
 {coupling}
-<actuator>{_actuators()}</actuator>
+<actuator>{actuators}</actuator>
 </mujoco>
 """

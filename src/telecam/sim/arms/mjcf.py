@@ -69,7 +69,9 @@ SOLVER_CONTACT = 'contype="1" conaffinity="1"'
 """Contact bits of every geom in the solvers' model: every pair may be tested."""
 
 
-def _capsule(name: str, a: Iterable[float], b: Iterable[float], radius: float, mass: float, rgba: Iterable[float]) -> str:
+def _capsule(
+    name: str, a: Iterable[float], b: Iterable[float], radius: float, mass: float, rgba: Iterable[float]
+) -> str:
     return (
         f'<geom name="{name}" type="capsule" fromto="{_f([*a, *b])}" size="{_f(radius)}" mass="{_f(max(mass, 0.1))}" '
         f'rgba="{_f(rgba)}" {PHYSICS_CONTACT}/>'

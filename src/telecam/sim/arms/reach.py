@@ -119,7 +119,7 @@ class ReachableViews:
             x, y, z, yaw = GRIPPER_START
             gripper_q = home_configuration(self.model, "gripper", tcp_pose((x, y, z), yaw))
         self.gripper_q = np.asarray(gripper_q, dtype=np.float64)
-        self._cache: dict[tuple[int, int, int], NDArray[np.bool_]] = {}
+        self._cache: dict[tuple[int, ...], NDArray[np.bool_]] = {}
 
     @cached_property
     def _views(self) -> list[list[Viewpoint]]:
@@ -143,4 +143,4 @@ class ReachableViews:
 
     def mask(self, target: ArrayLike) -> NDArray[np.bool_]:
         """Directions ``(M,)`` reachable at some radius of the band about ``target`` (3,)."""
-        return self.table(target).any(axis=1)
+        return np.asarray(self.table(target).any(axis=1))

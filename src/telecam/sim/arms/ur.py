@@ -101,7 +101,7 @@ UR10E = URArm(
 """The camera's arm: 1300 mm reach, 12.5 kg payload."""
 
 
-def _dh(theta: FloatArray, d: float, a: float, alpha: float) -> FloatArray:
+def _dh(theta: ArrayLike, d: float, a: float, alpha: float) -> FloatArray:
     """Standard DH transforms ``Rz(theta) Tz(d) Tx(a) Rx(alpha)``, shape ``(..., 4, 4)``."""
     ct, st = np.cos(theta), np.sin(theta)
     ca, sa = np.cos(alpha), np.sin(alpha)
