@@ -38,13 +38,14 @@ _GRIPPER_MOVING = [
 _CAMERA_MOVING = [*_geoms("ur10e", ("upper_arm", "elbow", "forearm", "wrist_1", "wrist_2", "wrist_3")), "camera_body"]
 COLLISION_PAIRS: tuple[tuple[list[str], list[str]], ...] = (
     (_GRIPPER_MOVING, _CAMERA_MOVING),
-    (_GRIPPER_MOVING[2:], ["table", "floor", "ur10e_pedestal"]),
-    (_CAMERA_MOVING[2:], ["table", "floor", "ur16e_pedestal"]),
-    (_GRIPPER_MOVING[3:], _geoms("ur16e", ("shoulder", "shoulder_joint", "upper_arm"))),
-    (_CAMERA_MOVING[3:], _geoms("ur10e", ("shoulder", "shoulder_joint", "upper_arm"))),
+    (_GRIPPER_MOVING, ["table", "floor", "ur10e_pedestal"]),
+    (_CAMERA_MOVING, ["table", "floor", "ur16e_pedestal"]),
+    (_GRIPPER_MOVING[3:], _geoms("ur16e", ("pedestal", "shoulder", "shoulder_joint", "upper_arm"))),
+    (_CAMERA_MOVING[3:], _geoms("ur10e", ("pedestal", "shoulder", "shoulder_joint", "upper_arm"))),
 )
-"""Geom groups kept apart: the arms from each other; the forearms, wrists and tools from the
-table, the floor and the other pedestal; each arm's wrists and tool from its own base and upper arm."""
+"""Geom groups kept apart: the arms from each other; every moving link and the tools from the
+table, the floor and the other pedestal; each arm's wrists and tool from its own pedestal, base and
+upper arm."""
 
 
 @dataclass(frozen=True)
@@ -55,6 +56,9 @@ class IKGains:
     """Weight of the tools' position error, 1/m."""
     orientation_cost: float = 0.3
     """Weight of the tools' orientation error, 1/rad."""
+    gripper_priority: float = 10.0
+    """Factor on the gripper's costs over the camera's: where both cannot be met (the camera's path
+    runs into the gripper arm), the camera gives way."""
     posture_cost: float = 1e-3
     """Weight pulling the joints towards the home posture, 1/rad (resolves singularities)."""
     damping: float = 1e-4
@@ -63,11 +67,15 @@ class IKGains:
     """Clearance kept between every collision pair, metres."""
     detection_distance: float = 0.08
     """Distance at which a collision pair's constraint becomes active, metres."""
+    collision_gain: float = 0.5
+    """Share of the distance left above ``min_distance`` that a pair may close in one tick."""
 
     def __post_init__(self) -> None:
-        values = (self.position_cost, self.orientation_cost, self.posture_cost, self.damping)
+        values = (self.position_cost, self.orientation_cost, self.gripper_priority, self.posture_cost, self.damping)
         if not all(np.isfinite(v) and v >= 0 for v in values):
             raise ConfigError(f"IK costs and damping must be finite and >= 0, got {values}")
+        if not 0 < self.collision_gain <= 1:
+            raise ConfigError(f"IK: collision_gain must be in (0, 1], got {self.collision_gain}")
         if not 0 <= self.min_distance < self.detection_distance:
             raise ConfigError("IK: need 0 <= min_distance < detection_distance")
 
@@ -103,8 +111,9 @@ class DualArmIK:
         m = self.arms.model
         g = self.gains
         self.configuration = mink.Configuration(m)
+        p = g.gripper_priority
         self.gripper_task = mink.FrameTask(
-            "tcp", "site", position_cost=g.position_cost, orientation_cost=g.orientation_cost
+            "tcp", "site", position_cost=p * g.position_cost, orientation_cost=p * g.orientation_cost
         )
         self.camera_task = mink.FrameTask(
             CAMERA_SITE, "site", position_cost=g.position_cost, orientation_cost=g.orientation_cost
@@ -120,6 +129,9 @@ class DualArmIK:
             mink.CollisionAvoidanceLimit(
                 m,
                 [(list(a), list(b)) for a, b in COLLISION_PAIRS],
+                # mink 1.3 bounds the step dq by gain * (d - d_min) / dt, a speed where the other limits
+                # bound a displacement; gain * dt makes it the displacement bound gain * (d - d_min)
+                gain=g.collision_gain * self.dt,
                 minimum_distance_from_collisions=g.min_distance,
                 collision_detection_distance=g.detection_distance,
             ),

@@ -87,7 +87,7 @@ class Mount:
 
 
 _CAMERA_PHI = np.radians(20.0)
-_CAMERA_DISTANCE = 0.75
+_CAMERA_DISTANCE = 1.0
 GRIPPER_ARM: Final = Mount("ur16e", (-0.52, 0.0, C.TABLE_TOP_Z), np.pi)
 """The UR16e stands beyond the table's ``-x`` edge; its base x axis points away from the table (at
 ``shoulder_pan = 0`` a UR arm stretches along its base's ``-x``: over the table)."""
@@ -96,4 +96,5 @@ CAMERA_ARM: Final = Mount(
     (round(_CAMERA_DISTANCE * np.cos(_CAMERA_PHI), 4), round(_CAMERA_DISTANCE * np.sin(_CAMERA_PHI), 4), C.TABLE_TOP_Z),
     float(_CAMERA_PHI),
 )
-"""The UR10e stands 0.75 m from the table's centre at ``phi = 20`` deg, beyond the ``+x`` edge."""
+"""The UR10e stands 1.0 m from the table's centre at ``phi = 20`` deg, beyond the ``+x`` edge (closer, the
+camera's poses 0.6 m from a target fold the arm tight against itself)."""

@@ -1,0 +1,188 @@
+"""The two-arm rig: the UR kinematics, their MJCF, the scene, the IK and the reachable views."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import mujoco
+import numpy as np
+import pytest
+
+from telecam.cli import main
+from telecam.errors import ConfigError, UnknownChoiceError
+from telecam.geometry.spherical import Viewpoint, spherical_to_directions
+from telecam.sim.arms.bench import _homes, time_ik
+from telecam.sim.arms.handles import ArmHandles
+from telecam.sim.arms.ik import DualArmIK
+from telecam.sim.arms.layout import CAMERA_ARM, CONTROL_DT, GRIPPER_ARM
+from telecam.sim.arms.model import ArmsModel, camera_pose, tcp_pose
+from telecam.sim.arms.reach import ReachableViews, feasible_solutions
+from telecam.sim.arms.ur import UR10E, UR16E, flange_pose, inverse_kinematics
+from telecam.sim.render import FrameRenderer
+from telecam.sim.scene import RIGS, build_mjcf
+from telecam.sim.tasks import TASKS, task_spec
+
+ARMS = ((UR16E, GRIPPER_ARM), (UR10E, CAMERA_ARM))
+
+
+def _flange(model: mujoco.MjModel, data: mujoco.MjData, prefix: str) -> np.ndarray:
+    b = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"{prefix}_flange")
+    t = np.eye(4)
+    t[:3, :3] = data.xmat[b].reshape(3, 3)
+    t[:3, 3] = data.xpos[b]
+    return t
+
+
+def test_published_figures() -> None:
+    assert UR10E.a[1:3] == (-0.6127, -0.57155) and UR16E.a[1:3] == (-0.4784, -0.36)
+    for arm in (UR10E, UR16E):
+        assert arm.d == (0.1807, 0.0, 0.0, 0.17415, 0.11985, 0.11655)
+        assert np.allclose(np.degrees(arm.max_speed), [120, 120, 180, 180, 180, 180])
+        assert np.allclose(np.degrees(arm.upper), [360, 360, 180, 360, 360, 360])
+    with pytest.raises(ConfigError, match="6 finite"):
+        replace(UR10E, d=(0.1, 0.2))
+    with pytest.raises(ConfigError, match="not a UR geometry"):
+        replace(UR10E, a=(0.1, -0.6, -0.5, 0.0, 0.0, 0.0))
+
+
+@pytest.mark.parametrize("rig_scene", [False, True])
+def test_mjcf_forward_kinematics_is_the_dh_chain(rig_scene: bool) -> None:
+    """The MJCF's flange frames equal the DH parameters' (both arms, random joint angles)."""
+    if rig_scene:
+        model = mujoco.MjModel.from_xml_string(build_mjcf(task_spec("pick"), 160, 90, rig="ur"))
+    else:
+        model = ArmsModel().model
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(0)
+    for arm, mount in ARMS:
+        adr = [model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in mount.joints]
+        for _ in range(20):
+            q = rng.uniform(-np.pi, np.pi, 6)
+            data.qpos[adr] = q
+            mujoco.mj_kinematics(model, data)
+            expected = mount.to_world() @ flange_pose(arm, q)
+            assert np.allclose(_flange(model, data, mount.prefix), expected, atol=1e-9)
+
+
+def test_closed_form_ik_inverts_the_forward_kinematics() -> None:
+    rng = np.random.default_rng(1)
+    for arm, _ in ARMS:
+        for _ in range(200):
+            q = rng.uniform(-np.pi, np.pi, 6)
+            pose = flange_pose(arm, q)
+            sols = inverse_kinematics(arm, pose)
+            found = sols[np.isfinite(sols[:, 0])]
+            assert len(found) >= 2
+            assert all(np.allclose(flange_pose(arm, s), pose, atol=1e-7) for s in found)
+            assert np.any(np.all(np.isclose(np.angle(np.exp(1j * (found - q))), 0.0, atol=1e-6), axis=1))
+    far = np.eye(4)
+    far[:3, 3] = [3.0, 0.0, 0.0]
+    assert np.isnan(inverse_kinematics(UR10E, far)).all()
+
+
+def test_floating_rig_stays_the_default_and_unknown_rigs_list_the_choices() -> None:
+    spec = task_spec("top-place")
+    assert RIGS == ("floating", "ur")
+    assert build_mjcf(spec) == build_mjcf(spec, rig="floating")
+    assert "ur16e" not in build_mjcf(spec) and "gripper_x" not in build_mjcf(spec, rig="ur")
+    with pytest.raises(UnknownChoiceError, match="choose one of: floating, ur"):
+        build_mjcf(spec, rig="panda")
+
+
+@pytest.fixture(scope="module")
+def homes() -> tuple[np.ndarray, np.ndarray]:
+    return _homes(ArmsModel(), task_spec("top-place").red.centre)
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_ur_scene_smoke_holds_still_and_renders_both_arms(task: str, homes: tuple[np.ndarray, np.ndarray]) -> None:
+    spec = task_spec(task)
+    model = mujoco.MjModel.from_xml_string(build_mjcf(spec, 320, 180, rig="ur"))
+    data = mujoco.MjData(model)
+    arms = ArmHandles(model)
+    qg, qc = homes
+    arms.place(data, qg, qc)
+    for _ in range(250):
+        mujoco.mj_step(model, data)
+    assert np.abs(arms.q(data, "gripper") - qg).max() < 1e-3 and np.abs(arms.q(data, "camera") - qc).max() < 1e-3
+    tcp = data.site_xpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "tcp")]
+    assert np.allclose(tcp, spec.gripper[:3], atol=2e-3)
+    renderer = FrameRenderer(model)
+    try:
+        cam = mujoco.MjvCamera()
+        arms.use_arm_camera(cam)
+        frame = renderer.render(data, cam, 320, 180)
+        assert frame.shape == (180, 320, 3) and frame.std() > 5
+        seen = {model.geom(int(g)).name for g in np.unique(renderer.segment(data, cam, 320, 180)) if g >= 0}
+        assert "red_cube" in seen and {"finger_left", "finger_right"} & seen  # the operator's view
+        overview = mujoco.MjvCamera()
+        overview.lookat[:], overview.distance, overview.azimuth, overview.elevation = [0, 0, 0.9], 3.0, -120, -30
+        seen = {model.geom(int(g)).name for g in np.unique(renderer.segment(data, overview, 320, 180)) if g >= 0}
+        assert any(n.startswith("ur16e_") for n in seen) and any(n.startswith("ur10e_") for n in seen)
+    finally:
+        renderer.close()
+
+
+def test_arm_camera_has_the_realsense_field_of_view() -> None:
+    model = mujoco.MjModel.from_xml_string(build_mjcf(task_spec("pick"), 1280, 720, rig="ur"))
+    cam = ArmHandles(model).camera_id
+    assert model.cam_fovy[cam] == pytest.approx(42.0) and tuple(model.cam_resolution[cam]) == (1280, 720)
+
+
+def test_ik_tracks_within_the_speed_limits_and_keeps_the_arms_apart(homes: tuple[np.ndarray, np.ndarray]) -> None:
+    model = ArmsModel()
+    ik = DualArmIK(model)
+    qg, qc = homes
+    ik.reset(qg, qc)
+    speeds = np.array(UR16E.max_speed)
+    goal = tcp_pose([0.0, -0.1, 0.85], 0.5)
+    centre = task_spec("top-place").red.centre
+    ik.set_targets(goal, camera_pose(Viewpoint.from_degrees(40.0, 60.0), centre))
+    prev = (qg, qc)
+    for _ in range(300):
+        step = ik.step()
+        for q, p in zip((step.gripper, step.camera), prev, strict=True):
+            assert np.all(np.abs(q - p) <= speeds * CONTROL_DT * (1 + 1e-6))
+        prev = (step.gripper, step.camera)
+    assert step.gripper_error < 1e-3 and step.camera_error < 1e-3
+    # the camera sent into the gripper arm's wrist: the IK stops short, nothing ever touches
+    model.set(gripper=step.gripper, camera=step.camera)
+    wrist = model.data.xpos[mujoco.mj_name2id(model.model, mujoco.mjtObj.mjOBJ_BODY, "ur16e_link5")]
+    into = camera_pose(Viewpoint.from_degrees(60.0, 20.0, 0.6), wrist)
+    into[:3, 3] = wrist
+    ik.set_targets(camera=into)
+    for _ in range(300):
+        step = ik.step()
+        model.set(gripper=step.gripper, camera=step.camera)
+        assert not model.in_collision(), model.contacts()
+    assert step.camera_error > 0.04 and step.gripper_error < 0.005, step  # the camera gives way
+    with pytest.raises(ConfigError, match="finite"):
+        ik.set_targets(tcp=np.full((4, 4), np.nan))
+
+
+def test_reachable_views_are_cached_per_position(homes: tuple[np.ndarray, np.ndarray]) -> None:
+    theta = np.radians([55.0, 80.0])
+    phi = np.radians([20.0, 180.0])
+    views = ReachableViews(spherical_to_directions(theta, phi), gripper_q=homes[0])
+    centre = task_spec("top-place").red.centre
+    mask = views.mask(centre)
+    assert mask.tolist() == [True, False]  # the start view; behind the gripper arm, 1.4 m from the camera arm
+    assert views.table(centre + 1e-5) is views.table(centre)  # the same millimetre, the same answer
+    model = views.model
+    pose = camera_pose(Viewpoint.from_degrees(55.0, 20.0), centre)
+    for q in feasible_solutions(model, "camera", pose):
+        model.set(camera=q)
+        assert not model.in_collision()
+        cam = model.site_pose(model.camera_site)
+        assert np.allclose(cam, pose, atol=1e-6)
+    with pytest.raises(ConfigError, match="shape"):
+        ReachableViews(np.zeros((3, 2)))
+
+
+def test_ik_benchmark_and_command(capsys: pytest.CaptureFixture[str]) -> None:
+    median, p90 = time_ik(ticks=20, repeats=1)
+    assert 0 < median <= p90
+    assert main(["arms-bench", "--ticks", "10", "--repeats", "1", "--no-reach", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["ik_ms_median"] > 0 and out["reach"] == []

@@ -1,0 +1,73 @@
+"""The visible share of a target's pixels (segmentation rendering)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+
+from telecam.errors import ConfigError
+from telecam.geometry.spherical import Viewpoint
+from telecam.sim import Workplace
+from telecam.sim.occlusion import body_geoms, visible_fraction
+from telecam.sim.render import FrameRenderer
+from telecam.sim.scripted import go_to
+
+
+def _fraction(wp: Workplace) -> float:
+    renderer = FrameRenderer(wp.rig.model)
+    try:
+        return visible_fraction(renderer, wp.rig.data, wp._mjv_camera, body_geoms(wp.rig.model, wp.rig.red))
+    finally:
+        renderer.close()
+
+
+def test_segmentation_names_the_geoms_in_view(make_workplace: Callable[..., Workplace]) -> None:
+    wp = make_workplace("top-place")
+    renderer = FrameRenderer(wp.rig.model)
+    try:
+        seg = renderer.segment(wp.rig.data, wp._mjv_camera, 160, 90)
+        assert seg.shape == (90, 160) and seg.dtype == np.int32
+        names = {wp.rig.model.geom(int(g)).name for g in np.unique(seg) if g >= 0}
+        assert {"red_cube", "table", "cube_0"} <= names
+        alone = renderer.segment(wp.rig.data, wp._mjv_camera, 160, 90, only=[wp.rig._red_geom])
+        assert set(np.unique(alone).tolist()) == {-1, wp.rig._red_geom}
+        frame = renderer.render(wp.rig.data, wp._mjv_camera, 160, 90)  # the flags are back: colour again
+        assert frame.std() > 5
+        with pytest.raises(ConfigError, match="within"):
+            renderer.segment(wp.rig.data, wp._mjv_camera, 4000, 90)
+    finally:
+        renderer.close()
+
+
+def test_nothing_hides_the_red_cube_at_the_start(make_workplace: Callable[..., Workplace]) -> None:
+    assert _fraction(make_workplace("top-place")) == pytest.approx(1.0)
+
+
+def test_the_gripper_in_the_line_of_sight_hides_the_cube(make_workplace: Callable[..., Workplace]) -> None:
+    wp = make_workplace("pick")
+    view = Viewpoint.from_degrees(60.0, 20.0)
+    red = wp.target().position
+    palm = np.array([0.0, 0.0, 0.07])  # the palm above the TCP: the open fingers would frame the cube
+    go_to(wp, red + 0.16 * view.direction - palm, 0.0, tol=0.004)  # the gripper between the camera and the cube
+    wp.set_camera(view)
+    hidden = _fraction(wp)
+    wp.set_camera(Viewpoint.from_degrees(60.0, 80.0))
+    seen = _fraction(wp)
+    assert hidden < 0.5 < seen
+
+
+def test_out_of_frame_is_zero_and_bad_ids_are_refused(make_workplace: Callable[..., Workplace]) -> None:
+    wp = make_workplace("pick")
+    view = Viewpoint.from_degrees(60.0, 20.0)
+    wp.set_camera(view, look_at=wp.target().position - view.direction)  # the cube behind the camera
+    assert _fraction(wp) == 0.0
+    renderer = FrameRenderer(wp.rig.model)
+    try:
+        with pytest.raises(ConfigError, match="at least one geom"):
+            visible_fraction(renderer, wp.rig.data, wp._mjv_camera, [])
+        with pytest.raises(ConfigError, match="geom ids"):
+            visible_fraction(renderer, wp.rig.data, wp._mjv_camera, [10_000])
+    finally:
+        renderer.close()
