@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from dataclasses import replace
 
 import mujoco
@@ -11,16 +12,20 @@ import pytest
 
 from telecam.cli import main
 from telecam.errors import ConfigError, UnknownChoiceError
+from telecam.geometry.candidates import CandidateSet
 from telecam.geometry.spherical import Viewpoint, spherical_to_directions
+from telecam.sim import Workplace
 from telecam.sim.arms.bench import _homes, time_ik
 from telecam.sim.arms.handles import ArmHandles
 from telecam.sim.arms.ik import DualArmIK
 from telecam.sim.arms.layout import CAMERA_ARM, CONTROL_DT, GRIPPER_ARM
 from telecam.sim.arms.model import ArmsModel, camera_pose, tcp_pose
 from telecam.sim.arms.reach import ReachableViews, feasible_solutions
+from telecam.sim.arms.rig import URRig
 from telecam.sim.arms.ur import UR10E, UR16E, flange_pose, inverse_kinematics
 from telecam.sim.render import FrameRenderer
 from telecam.sim.scene import RIGS, build_mjcf
+from telecam.sim.scripted import pick_and_place
 from telecam.sim.tasks import TASKS, task_spec
 
 ARMS = ((UR16E, GRIPPER_ARM), (UR10E, CAMERA_ARM))
@@ -186,3 +191,41 @@ def test_ik_benchmark_and_command(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["arms-bench", "--ticks", "10", "--repeats", "1", "--no-reach", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["ik_ms_median"] > 0 and out["reach"] == []
+
+
+def test_candidate_masks_and_the_single_view_test(homes: tuple[np.ndarray, np.ndarray]) -> None:
+    candidates = CandidateSet()
+    views = ReachableViews.for_candidates(candidates, radii=(0.6,), gripper_q=homes[0])
+    centre = task_spec("side-place").red.centre
+    mask = views.mask(centre)
+    assert mask.shape == (len(candidates),) and mask.mean() > 0.9
+    assert views.reachable(Viewpoint.from_degrees(55.0, 20.0), centre)
+    assert not views.reachable(Viewpoint.from_degrees(80.0, 180.0, 0.7), centre)
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_scripted_pick_and_place_through_the_arms(task: str, make_workplace: Callable[..., Workplace]) -> None:
+    wp = make_workplace(task, rig="ur")
+    result = pick_and_place(wp)
+    assert result.done and result.success
+    assert wp.render().shape == (90, 160, 3)
+
+
+def test_ur_workplace_flies_the_camera_arm_and_keeps_the_floating_default(
+    make_workplace: Callable[..., Workplace],
+) -> None:
+    assert make_workplace("pick").rig.rig == "floating"
+    wp = make_workplace("pick", rig="ur")
+    rig = wp.rig
+    assert isinstance(rig, URRig)
+    start = rig.camera_position()
+    assert np.allclose(start, wp.camera_position, atol=1e-3)  # placed at once: the arm is there
+    view = Viewpoint.from_degrees(40.0, 70.0)
+    wp.set_camera(view, dt=0.1)
+    moving = rig.camera_position()
+    for _ in range(40):
+        wp.set_camera(view, dt=0.1)
+    assert np.linalg.norm(rig.camera_position() - wp.camera_position) < 0.005
+    assert 0.0 < np.linalg.norm(moving - start) < np.linalg.norm(wp.camera_position - start)  # it flew
+    with pytest.raises(UnknownChoiceError, match="floating, ur"):
+        Workplace("pick", rig="gantry")

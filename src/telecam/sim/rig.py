@@ -64,8 +64,11 @@ class Rig:
     The offscreen buffer is ``width`` x ``height`` pixels (the largest frame it can render).
     """
 
+    rig = "floating"
+    """The rig of the scene (see :data:`telecam.sim.scene.RIGS`); subclasses carry the others."""
+
     def __init__(self, spec: TaskSpec, width: int = C.DEFAULT_WIDTH, height: int = C.DEFAULT_HEIGHT) -> None:
-        self.model = mujoco.MjModel.from_xml_string(build_mjcf(spec, width, height))
+        self.model = mujoco.MjModel.from_xml_string(build_mjcf(spec, width, height, self.rig))
         self.data = mujoco.MjData(self.model)
         m = self.model
 
@@ -76,8 +79,9 @@ class Rig:
             return mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
 
         self.n_cubes = len(spec.cubes)
-        self._arm_qpos = np.array([m.jnt_qposadr[jid(j)] for j in ARM_JOINTS])
-        self._arm_ctrl = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in ARM_ACTUATORS])
+        if self.rig == "floating":
+            self._arm_qpos = np.array([m.jnt_qposadr[jid(j)] for j in ARM_JOINTS])
+            self._arm_ctrl = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in ARM_ACTUATORS])
         self._finger_qpos = np.array([m.jnt_qposadr[jid(j)] for j in FINGER_JOINTS])
         self._finger_ctrl = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, FINGER_ACTUATOR)
         self._gripper = bid(GRIPPER_BODY)
@@ -113,9 +117,9 @@ class Rig:
         if self._mark is not None and spec.target is not None:
             d.mocap_pos[self._mark] = [spec.target.x, spec.target.y, spec.target.surface_z]
             d.mocap_quat[self._mark] = quat_from_yaw(spec.target.yaw)
-        d.qpos[self._arm_qpos] = spec.gripper
         d.qpos[self._finger_qpos] = C.FINGER_TRAVEL
         self._arm = np.asarray(spec.gripper, dtype=np.float64)
+        self._place_arm(spec)
         self._drive()
         self.set_fingers(open_=True)
         mujoco.mj_forward(m, d)
@@ -151,7 +155,7 @@ class Rig:
         n = max(1, round(self._asked / C.TIMESTEP_S) - self.steps)
         for _ in range(n):
             if rate is not None:
-                now = self.data.qpos[self._arm_qpos[:3]]
+                now = self._tcp_now()
                 arm = self._arm + rate * C.TIMESTEP_S
                 arm[:3] = np.clip(arm[:3], now - C.MAX_TRACKING_ERROR, now + C.MAX_TRACKING_ERROR)
                 arm[:3] = np.clip(arm[:3], low, high)
@@ -163,6 +167,14 @@ class Rig:
                 self._history.record(self.steps, self.gripper_pose7())
         self._drive()
         return n
+
+    def _place_arm(self, spec: TaskSpec) -> None:
+        """Put the gripper at ``spec``'s start pose (before the settling steps)."""
+        self.data.qpos[self._arm_qpos] = spec.gripper
+
+    def _tcp_now(self) -> FloatArray:
+        """The TCP's position now, ``(3,)`` (the floating rig's slides are the TCP's coordinates)."""
+        return self.data.qpos[self._arm_qpos[:3]]
 
     def _drive(self, rate: FloatArray | None = None) -> None:
         """Set the arm actuators to the target, led by ``rate`` to cancel the PD's tracking lag."""

@@ -20,15 +20,17 @@ from numpy.typing import ArrayLike, NDArray
 
 from telecam.data.record import ControlSequence, Gripper, Target
 from telecam.data.state import ManipulationState
-from telecam.errors import CommandError, ConfigError
+from telecam.errors import CommandError, ConfigError, UnknownChoiceError
 from telecam.geometry.region import DEFAULT_REGION, FeasibleRegion
 from telecam.geometry.spherical import Viewpoint
 from telecam.sim import constants as C
+from telecam.sim.arms.rig import URRig
 from telecam.sim.attempt import AttemptRecorder, FinishedAttempt, Source
 from telecam.sim.commands import CameraCommand, GripperCommand, as_vector, check_dt
 from telecam.sim.measures import TrialResult, placement_iou
 from telecam.sim.render import FrameRenderer
 from telecam.sim.rig import Rig
+from telecam.sim.scene import RIGS
 from telecam.sim.tasks import TaskSpec, random_spec, task_spec
 from telecam.sim.viewing import clamp_view, point_camera, view_axes
 
@@ -42,8 +44,10 @@ class Workplace:
     """The simulated remote workplace of one task (one of :data:`telecam.sim.tasks.TASKS`).
 
     ``width`` x ``height``: the default (and largest) frame size of :meth:`render`, pixels.
-    ``region``: the camera's feasible region. Call :meth:`reset` before use (the constructor
-    does one with the task's fixed initial state).
+    ``region``: the camera's feasible region. ``rig``: ``"floating"`` (the 4-DoF gripper and the
+    ideal camera, the default) or ``"ur"`` (the paper's two arms through inverse kinematics, the
+    operator's view from the camera on the UR10e's flange; :mod:`telecam.sim.arms`). Call
+    :meth:`reset` before use (the constructor does one with the task's fixed initial state).
     """
 
     def __init__(
@@ -53,13 +57,18 @@ class Workplace:
         width: int = C.DEFAULT_WIDTH,
         height: int = C.DEFAULT_HEIGHT,
         region: FeasibleRegion = DEFAULT_REGION,
+        rig: str = "floating",
     ) -> None:
+        if rig not in RIGS:
+            raise UnknownChoiceError("rig", rig, RIGS)
         self.spec: TaskSpec = task_spec(task)
         self.task = task
         self.width, self.height = int(width), int(height)
         self.region = region
-        self.rig = Rig(self.spec, self.width, self.height)
+        self.rig = Rig(self.spec, self.width, self.height) if rig == "floating" else URRig(self.spec, width, height)
         self._mjv_camera = mujoco.MjvCamera()
+        if isinstance(self.rig, URRig):
+            self.rig.arms.use_arm_camera(self._mjv_camera)
         self._renderer: FrameRenderer | None = None
         self.attempts: list[FinishedAttempt] = []
         self.reset()
@@ -191,7 +200,7 @@ class Workplace:
         self.end_gripper_hold()
         if not self._recorder.active and self._phase != "done":
             self.request_view()
-        taken = self._place_camera(view, centre)
+        taken = self._place_camera(view, centre, at_once=dt == 0)
         if dt > 0:
             self._camera_steps += self.rig.advance(dt)
         if self._phase != "done":
@@ -208,11 +217,14 @@ class Workplace:
         target = Viewpoint(float(np.clip(v.theta + dtheta, 0.0, np.pi)), v.phi + dphi, max(v.r + dr, 1e-3))
         return self.set_camera(target, look_at=self._centre if self._looks_away else None, dt=command.dt, source=source)
 
-    def _place_camera(self, view: Viewpoint, centre: FloatArray | None) -> Viewpoint:
+    def _place_camera(self, view: Viewpoint, centre: FloatArray | None, *, at_once: bool = True) -> Viewpoint:
         self._looks_away = centre is not None
         self._centre = self.target().position if centre is None else centre
         self._view = clamp_view(view, self.region)
-        point_camera(self._mjv_camera, self._view, self._centre)
+        if isinstance(self.rig, URRig):
+            self.rig.aim_camera(self._view, self._centre, at_once=at_once)
+        else:
+            point_camera(self._mjv_camera, self._view, self._centre)
         return self._view
 
     # -- gripper ---------------------------------------------------------------------------------------

@@ -13,11 +13,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from telecam.errors import ConfigError
+from telecam.geometry.candidates import CandidateSet
 from telecam.geometry.region import DEFAULT_REGION, FeasibleRegion
 from telecam.geometry.spherical import Viewpoint, directions_to_spherical
 from telecam.sim.arms.model import ArmsModel, camera_pose, tcp_pose
@@ -120,6 +122,17 @@ class ReachableViews:
             gripper_q = home_configuration(self.model, "gripper", tcp_pose((x, y, z), yaw))
         self.gripper_q = np.asarray(gripper_q, dtype=np.float64)
         self._cache: dict[tuple[int, ...], NDArray[np.bool_]] = {}
+
+    @classmethod
+    def for_candidates(cls, candidates: CandidateSet, **kwargs: Any) -> ReachableViews:
+        """Reachability of a candidate set's viewpoints (``candidates.directions``)."""
+        return cls(candidates.directions, **kwargs)
+
+    def reachable(self, view: Viewpoint, target: ArrayLike) -> bool:
+        """Whether the camera arm can take ``view`` about ``target`` (3,) (one view, no cache: the
+        planner's test of a flight's next pose)."""
+        self.model.set(gripper=self.gripper_q)
+        return len(feasible_solutions(self.model, "camera", camera_pose(view, target))) > 0
 
     @cached_property
     def _views(self) -> list[list[Viewpoint]]:
