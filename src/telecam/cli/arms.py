@@ -1,4 +1,4 @@
-"""``telecam arms-bench``: the two-arm rig's figures (IK per tick, the camera arm's reach per task)."""
+"""``telecam arms-bench``: the two-arm rig's figures (IK per tick, the scripted trials, the camera arm's reach)."""
 
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     bench = subparsers.add_parser("arms-bench", help="IK milliseconds per control tick; the camera arm's reach")
     bench.add_argument("--ticks", type=int, default=1000, help="control ticks per window (default 1000)")
     bench.add_argument("--repeats", type=int, default=3, help="windows; the best is reported (default 3)")
+    bench.add_argument("--no-trials", action="store_true", help="skip the scripted pick-and-place on both rigs")
     bench.add_argument("--no-reach", action="store_true", help="skip the reach figures")
     bench.add_argument("--json", action="store_true", help="print one JSON object")
     bench.set_defaults(func=_bench)
@@ -22,7 +23,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _bench(args: argparse.Namespace) -> int:
     from telecam.sim.arms.bench import run_arms_bench
 
-    result = run_arms_bench(args.ticks, args.repeats, reach=not args.no_reach)
+    result = run_arms_bench(args.ticks, args.repeats, trials=not args.no_trials, reach=not args.no_reach)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     if args.json:
         print(json.dumps({**result.to_dict(), "cpus": os.cpu_count(), "load_average_1min": round(load, 2)}))
@@ -31,6 +32,12 @@ def _bench(args: argparse.Namespace) -> int:
         f"IK, both arms, one tick: {result.ik_ms_median:.3f} ms median, {result.ik_ms_p90:.3f} ms p90 "
         f"(best of {result.repeats} windows of {result.ticks}; {os.cpu_count()} CPUs, load {load:.2f})"
     )
+    for t in result.trials:
+        iou = "" if t.iou is None else f", IoU {t.iou:.3f}"
+        print(
+            f"scripted {t.rig:8s} {t.task:15s} {'success' if t.success else 'FAILED'}{iou}, "
+            f"{t.seconds:.2f} s simulated, real-time factor {t.realtime_factor:.1f}"
+        )
     for f in result.reach:
         by = ", ".join(f"r={r:.1f}: {v:.1%}" for r, v in zip(f.radii, f.by_radius, strict=True))
         print(f"reach {f.task:15s} {f.target:12s} {by}; any r: {f.any_radius:.1%} ({f.seconds:.2f} s)")

@@ -5,6 +5,9 @@ of the paper's feasible region the camera arm reaches, per task.
   all limits on) while the TCP circles over the table turning about z and the camera sweeps the
   feasible region about the task's red cube; the median and the 90th percentile of ``ticks``
   ticks, best of ``repeats`` windows (``time.perf_counter``).
+- *Pick-and-place*: the scripted operator (:func:`telecam.sim.scripted.pick_and_place`) in each
+  task's fixed state on both rigs: success, IoU, simulated seconds and the real-time factor
+  (simulated over wall-clock seconds, frames not rendered).
 - *Reach*: for each task's fixed initial state (Study 1) and each of its targets (the red cube;
   the place target), the share of a 5-degree grid of the feasible region (``theta`` 30..80,
   ``phi`` -50..90 deg) that the camera arm reaches at ``r = 0.5, 0.6, 0.7`` m, the gripper arm at
@@ -25,9 +28,20 @@ from telecam.geometry.spherical import Viewpoint
 from telecam.sim.arms.ik import DualArmIK
 from telecam.sim.arms.model import ArmsModel, camera_pose, tcp_pose
 from telecam.sim.arms.reach import DEFAULT_RADII, ReachableViews, home_configuration, region_grid
+from telecam.sim.scene import RIGS
+from telecam.sim.scripted import pick_and_place
 from telecam.sim.tasks import GRIPPER_START, TASKS, task_spec
+from telecam.sim.workplace import Workplace
 
-__all__ = ["ArmsBenchResult", "ReachFigure", "reach_figures", "run_arms_bench", "time_ik"]
+__all__ = [
+    "ArmsBenchResult",
+    "ReachFigure",
+    "TrialFigure",
+    "reach_figures",
+    "run_arms_bench",
+    "time_ik",
+    "trial_figures",
+]
 
 
 @dataclass(frozen=True)
@@ -45,11 +59,25 @@ class ReachFigure:
 
 
 @dataclass(frozen=True)
+class TrialFigure:
+    """One scripted trial: ``rig``, ``task``, ``success``, ``iou`` (``None`` for the pick task),
+    simulated ``seconds`` and the ``realtime_factor``."""
+
+    rig: str
+    task: str
+    success: bool
+    iou: float | None
+    seconds: float
+    realtime_factor: float
+
+
+@dataclass(frozen=True)
 class ArmsBenchResult:
     ticks: int
     repeats: int
     ik_ms_median: float
     ik_ms_p90: float
+    trials: tuple[TrialFigure, ...] = field(default_factory=tuple)
     reach: tuple[ReachFigure, ...] = field(default_factory=tuple)
 
     def to_dict(self) -> dict[str, Any]:
@@ -115,7 +143,22 @@ def reach_figures(step_deg: float = 5.0, radii: tuple[float, ...] = DEFAULT_RADI
     return tuple(out)
 
 
-def run_arms_bench(ticks: int = 1000, repeats: int = 3, *, reach: bool = True) -> ArmsBenchResult:
-    """The IK's cost per tick and (``reach``) the reach figures."""
+def trial_figures(rigs: tuple[str, ...] = RIGS) -> tuple[TrialFigure, ...]:
+    """The scripted pick-and-place in every task on every rig (see the module docstring)."""
+    out = []
+    for rig in rigs:
+        for name in TASKS:
+            with Workplace(name, width=160, height=90, rig=rig) as wp:
+                start = time.perf_counter()
+                result = pick_and_place(wp)
+                wall = time.perf_counter() - start
+            out.append(TrialFigure(rig, name, result.success, result.iou, result.task_time, result.task_time / wall))
+    return tuple(out)
+
+
+def run_arms_bench(ticks: int = 1000, repeats: int = 3, *, trials: bool = True, reach: bool = True) -> ArmsBenchResult:
+    """The IK's cost per tick, (``trials``) the scripted trials and (``reach``) the reach figures."""
     median, p90 = time_ik(ticks, repeats)
-    return ArmsBenchResult(ticks, repeats, median, p90, reach_figures() if reach else ())
+    return ArmsBenchResult(
+        ticks, repeats, median, p90, trial_figures() if trials else (), reach_figures() if reach else ()
+    )
