@@ -12,7 +12,7 @@ release of a placement) are the *final actions*; each one finishes an attempt (s
 
 from __future__ import annotations
 
-from typing import Any, Literal, cast
+from typing import TYPE_CHECKING, Any, Literal, cast
 
 import mujoco
 import numpy as np
@@ -24,7 +24,6 @@ from telecam.errors import CommandError, ConfigError, UnknownChoiceError
 from telecam.geometry.region import DEFAULT_REGION, FeasibleRegion
 from telecam.geometry.spherical import Viewpoint
 from telecam.sim import constants as C
-from telecam.sim.arms.rig import URRig
 from telecam.sim.attempt import AttemptRecorder, FinishedAttempt, Source
 from telecam.sim.commands import CameraCommand, GripperCommand, as_vector, check_dt
 from telecam.sim.measures import TrialResult, placement_iou
@@ -33,6 +32,9 @@ from telecam.sim.rig import Rig
 from telecam.sim.scene import RIGS
 from telecam.sim.tasks import TaskSpec, random_spec, task_spec
 from telecam.sim.viewing import clamp_view, point_camera, view_axes
+
+if TYPE_CHECKING:
+    from telecam.sim.arms.rig import URRig
 
 __all__ = ["Phase", "Workplace"]
 
@@ -65,10 +67,15 @@ class Workplace:
         self.task = task
         self.width, self.height = int(width), int(height)
         self.region = region
-        self.rig = Rig(self.spec, self.width, self.height) if rig == "floating" else URRig(self.spec, width, height)
         self._mjv_camera = mujoco.MjvCamera()
-        if isinstance(self.rig, URRig):
-            self.rig.arms.use_arm_camera(self._mjv_camera)
+        self._arms: URRig | None = None
+        if rig == "floating":
+            self.rig = Rig(self.spec, self.width, self.height)
+        else:
+            from telecam.sim.arms.rig import URRig  # mink is imported only for the arms
+
+            self.rig = self._arms = URRig(self.spec, self.width, self.height)
+            self._arms.arms.use_arm_camera(self._mjv_camera)
         self._renderer: FrameRenderer | None = None
         self.attempts: list[FinishedAttempt] = []
         self.reset()
@@ -221,8 +228,8 @@ class Workplace:
         self._looks_away = centre is not None
         self._centre = self.target().position if centre is None else centre
         self._view = clamp_view(view, self.region)
-        if isinstance(self.rig, URRig):
-            self.rig.aim_camera(self._view, self._centre, at_once=at_once)
+        if self._arms is not None:
+            self._arms.aim_camera(self._view, self._centre, at_once=at_once)
         else:
             point_camera(self._mjv_camera, self._view, self._centre)
         return self._view
