@@ -5,24 +5,29 @@ from __future__ import annotations
 import json
 from collections.abc import Callable
 from dataclasses import replace
+from typing import cast
 
+import gymnasium
 import mujoco
 import numpy as np
 import pytest
+from gymnasium.utils.env_checker import check_env
 
+import telecam  # noqa: F401 (registers telecam/PickPlace-v0)
 from telecam.cli import main
 from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.geometry.candidates import CandidateSet
 from telecam.geometry.spherical import Viewpoint, spherical_to_directions
 from telecam.sim import Workplace
-from telecam.sim.arms.bench import _homes, time_ik
+from telecam.sim.arms.bench import time_ik
 from telecam.sim.arms.handles import ArmHandles
 from telecam.sim.arms.ik import DualArmIK
 from telecam.sim.arms.layout import CAMERA_ARM, CONTROL_DT, GRIPPER_ARM
 from telecam.sim.arms.model import ArmsModel, camera_pose, tcp_pose
-from telecam.sim.arms.reach import ReachableViews, feasible_solutions
+from telecam.sim.arms.reach import ReachableViews, feasible_solutions, start_postures
 from telecam.sim.arms.rig import URRig
 from telecam.sim.arms.ur import UR10E, UR16E, flange_pose, inverse_kinematics
+from telecam.sim.env import PickPlaceEnv
 from telecam.sim.render import FrameRenderer
 from telecam.sim.scene import RIGS, build_mjcf
 from telecam.sim.scripted import pick_and_place
@@ -97,7 +102,8 @@ def test_floating_rig_stays_the_default_and_unknown_rigs_list_the_choices() -> N
 
 @pytest.fixture(scope="module")
 def homes() -> tuple[np.ndarray, np.ndarray]:
-    return _homes(ArmsModel(), task_spec("top-place").red.centre)
+    spec = task_spec("top-place")
+    return start_postures(ArmsModel(), spec.gripper, spec.view, spec.red.centre)
 
 
 @pytest.mark.parametrize("task", TASKS)
@@ -229,3 +235,25 @@ def test_ur_workplace_flies_the_camera_arm_and_keeps_the_floating_default(
     assert 0.0 < np.linalg.norm(moving - start) < np.linalg.norm(wp.camera_position - start)  # it flew
     with pytest.raises(UnknownChoiceError, match="floating, ur"):
         Workplace("pick", rig="gantry")
+
+
+def test_the_environment_on_the_arms_passes_the_checker_and_observes_the_joints() -> None:
+    made = gymnasium.make(
+        "telecam/PickPlace-v0", task="pick", render_mode="rgb_array", render_width=160, render_height=90, rig="ur"
+    )
+    env = cast(PickPlaceEnv, made.unwrapped)
+    try:
+        check_env(env, skip_render_check=False)
+        obs, _ = env.reset(seed=0)
+        assert obs["joints"].shape == (12,) and env.observation_space.contains(obs)
+        obs, *_ = env.step(np.array([-1.0, 0.0, 0.0, -0.5, 0.0], dtype=np.float32))
+        assert np.allclose(obs["joints"], env.workplace.arm_joints(), atol=1e-6)
+    finally:
+        env.close()
+    floating = PickPlaceEnv("pick", render_width=160, render_height=90)
+    try:
+        assert "joints" not in floating.observation_space.spaces
+        with pytest.raises(ConfigError, match="rig='ur'"):
+            floating.workplace.arm_joints()
+    finally:
+        floating.close()

@@ -18,7 +18,8 @@ Actions outside ``[-1, 1]`` are clipped; a NaN, an infinity or a wrong shape rai
 and quaternion of the current target object; ``gripper`` ``(8,)`` TCP position, quaternion and
 finger opening; ``camera`` ``(3,)`` position; ``view`` ``(3,)`` ``(theta, phi, r)`` about the
 target; ``history`` ``(HISTORY_LEN, 8)`` rows ``[t, x, y, z, qw, qx, qy, qz]`` of the last 2 s;
-``phase`` ``Discrete(3)``: 0 pick, 1 place, 2 done.
+``phase`` ``Discrete(3)``: 0 pick, 1 place, 2 done. With ``rig="ur"`` (the paper's two arms) also
+``joints`` ``(12,)``: the UR16e's six joint angles, then the UR10e's, rad.
 
 **Reward** in ``[0, 1]``, given at the step that ends the trial: the placement's IoU (place tasks;
 0 after a failed pick) or 1 for a successful pick (``pick``); 0 on every other step.
@@ -74,6 +75,7 @@ class PickPlaceEnv(gym.Env[dict[str, Any], NDArray[np.float32]]):
         random_view: bool = False,
         max_steps: int = 1200,
         region: FeasibleRegion = DEFAULT_REGION,
+        rig: str = "floating",
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ConfigError(f"render_mode: unknown {render_mode!r}; choose one of: rgb_array")
@@ -86,7 +88,7 @@ class PickPlaceEnv(gym.Env[dict[str, Any], NDArray[np.float32]]):
         self.randomize = randomize
         self.random_view = random_view
         self.max_steps = int(max_steps)
-        self.workplace = Workplace(task, width=render_width, height=render_height, region=region)
+        self.workplace = Workplace(task, width=render_width, height=render_height, region=region, rig=rig)
         quat = (np.full(4, -1.0), np.full(4, 1.0))
         h = C.HISTORY_LEN
         hist_low = np.tile(np.concatenate([[-C.HISTORY_SECONDS - 1.0], _LOW_XYZ, quat[0]]), (h, 1))
@@ -98,6 +100,8 @@ class PickPlaceEnv(gym.Env[dict[str, Any], NDArray[np.float32]]):
             "view": _box(np.array([0.0, -np.pi, 0.0]), np.array([np.pi, np.pi, 1.0])),
             "history": _box(hist_low, hist_high),
         }
+        if rig == "ur":
+            self._boxes["joints"] = _box(np.full(12, -2 * np.pi), np.full(12, 2 * np.pi))
         self.observation_space = spaces.Dict({**self._boxes, "phase": spaces.Discrete(len(PHASES))})
         self.action_space = spaces.Box(-1.0, 1.0, shape=(5,), dtype=np.float32)
         self._steps = 0
@@ -113,6 +117,8 @@ class PickPlaceEnv(gym.Env[dict[str, Any], NDArray[np.float32]]):
             "view": np.array([v.theta, v.phi, v.r]),
             "history": s.history,
         }
+        if "joints" in self._boxes:
+            obs["joints"] = wp.arm_joints()
         out: dict[str, Any] = {
             key: np.clip(value, self._boxes[key].low, self._boxes[key].high).astype(np.float32)
             for key, value in obs.items()

@@ -164,6 +164,13 @@ class Workplace:
             task = self.spec.kind if self._pick_success else "pick"
         return ManipulationState(task, self.target(), self.gripper(), self.rig.history(), self.camera_position)
 
+    def arm_joints(self) -> FloatArray:
+        """The two arms' joint angles ``(12,)`` rad: the UR16e's six, then the UR10e's (``rig="ur"`` only)."""
+        if self._arms is None:
+            raise ConfigError("arm_joints: the floating rig has no arms; build the workplace with rig='ur'")
+        data = self.rig.data
+        return np.concatenate([self._arms.arms.q(data, "gripper"), self._arms.arms.q(data, "camera")])
+
     def iou(self) -> float:
         """IoU of the red cube's top face with the place target now (0 unless it rests at the target's level)."""
         area = self.rig.target_area()

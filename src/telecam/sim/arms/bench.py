@@ -27,7 +27,7 @@ from telecam.geometry.region import DEFAULT_REGION
 from telecam.geometry.spherical import Viewpoint
 from telecam.sim.arms.ik import DualArmIK
 from telecam.sim.arms.model import ArmsModel, camera_pose, tcp_pose
-from telecam.sim.arms.reach import DEFAULT_RADII, ReachableViews, home_configuration, region_grid
+from telecam.sim.arms.reach import DEFAULT_RADII, ReachableViews, region_grid, start_postures
 from telecam.sim.scene import RIGS
 from telecam.sim.scripted import pick_and_place
 from telecam.sim.tasks import GRIPPER_START, TASKS, task_spec
@@ -85,11 +85,7 @@ class ArmsBenchResult:
 
 
 def _homes(model: ArmsModel, centre: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    x, y, z, yaw = GRIPPER_START
-    qg = home_configuration(model, "gripper", tcp_pose((x, y, z), yaw))
-    model.set(gripper=qg)
-    qc = home_configuration(model, "camera", camera_pose(Viewpoint.from_degrees(55.0, 20.0), centre))
-    return qg, qc
+    return start_postures(model, GRIPPER_START, Viewpoint.from_degrees(55.0, 20.0), centre)
 
 
 def time_ik(ticks: int = 1000, repeats: int = 3, task: str = "top-place") -> tuple[float, float]:

@@ -26,7 +26,15 @@ from telecam.sim.arms.model import ArmsModel, camera_pose, tcp_pose
 from telecam.sim.arms.ur import dh_frames, inverse_kinematics
 from telecam.sim.tasks import GRIPPER_START
 
-__all__ = ["DEFAULT_RADII", "ReachableViews", "feasible_solutions", "home_configuration", "region_grid"]
+__all__ = [
+    "DEFAULT_RADII",
+    "PARKED",
+    "ReachableViews",
+    "feasible_solutions",
+    "home_configuration",
+    "region_grid",
+    "start_postures",
+]
 
 FloatArray = NDArray[np.float64]
 DEFAULT_RADII = (0.5, 0.6, 0.7)
@@ -81,6 +89,26 @@ def home_configuration(model: ArmsModel, name: str, tool_pose: ArrayLike) -> Flo
     return _elbow_up(model, name, sols)
 
 
+PARKED = (0.0, -np.pi / 2, 0.0, -np.pi / 2, 0.0, 0.0)
+"""A UR arm standing straight up (rad): where the camera arm waits while the gripper arm's start
+posture is found."""
+
+
+def start_postures(
+    model: ArmsModel, gripper: Sequence[float], view: Viewpoint, centre: ArrayLike
+) -> tuple[FloatArray, FloatArray]:
+    """Both arms' start joint angles ``(6,)`` rad: the gripper arm's for the TCP at ``gripper``
+    ``(x, y, z, yaw)`` (found with the camera arm parked upright), then the camera arm's for ``view``
+    about ``centre`` (3,). ``model`` is left at them."""
+    x, y, z, yaw = gripper
+    model.set(camera=PARKED)
+    qg = home_configuration(model, "gripper", tcp_pose((x, y, z), yaw))
+    model.set(gripper=qg)
+    qc = home_configuration(model, "camera", camera_pose(view, centre))
+    model.set(camera=qc)
+    return qg, qc
+
+
 def region_grid(region: FeasibleRegion = DEFAULT_REGION, step_deg: float = 5.0) -> FloatArray:
     """Unit directions ``(n, 3)`` on a ``step_deg`` grid of ``theta`` x ``phi`` over ``region``
     (its edges included).
@@ -119,6 +147,7 @@ class ReachableViews:
         self.model = model if model is not None else ArmsModel()
         if gripper_q is None:
             x, y, z, yaw = GRIPPER_START
+            self.model.set(camera=PARKED)
             gripper_q = home_configuration(self.model, "gripper", tcp_pose((x, y, z), yaw))
         self.gripper_q = np.asarray(gripper_q, dtype=np.float64)
         self._cache: dict[tuple[int, ...], NDArray[np.bool_]] = {}

@@ -20,16 +20,13 @@ from telecam.sim.arms.handles import ArmHandles
 from telecam.sim.arms.ik import DualArmIK
 from telecam.sim.arms.layout import CONTROL_DT, JOINT_KP, JOINT_KV
 from telecam.sim.arms.model import ArmsModel, camera_pose, tcp_pose
-from telecam.sim.arms.reach import feasible_solutions, home_configuration
+from telecam.sim.arms.reach import feasible_solutions, start_postures
 from telecam.sim.rig import Rig
 from telecam.sim.tasks import TaskSpec
 
-__all__ = ["PARKED", "URRig"]
+__all__ = ["URRig"]
 
 FloatArray = NDArray[np.float64]
-PARKED = (0.0, -np.pi / 2, 0.0, -np.pi / 2, 0.0, 0.0)
-"""A UR arm standing straight up (rad): where the camera arm waits while the gripper arm's start
-posture is found."""
 _LEAD = np.array(JOINT_KV) / np.array(JOINT_KP)
 """Feed-forward lead (s) that cancels the joint servos' tracking lag at constant speed."""
 
@@ -52,12 +49,7 @@ class URRig(Rig):
 
     # -- hooks of Rig -------------------------------------------------------------------------------
     def _place_arm(self, spec: TaskSpec) -> None:
-        x, y, z, yaw = spec.gripper
-        self.solver.set(camera=PARKED)
-        qg = home_configuration(self.solver, "gripper", tcp_pose((x, y, z), yaw))
-        self.solver.set(gripper=qg)
-        qc = home_configuration(self.solver, "camera", camera_pose(spec.view, spec.red.centre))
-        self._set_both(qg, qc)
+        self._set_both(*start_postures(self.solver, spec.gripper, spec.view, spec.red.centre))
         self._camera_target = None
         self._last_tick = -1
 
