@@ -123,14 +123,16 @@ def run_bench(
     seconds: float = 10.0,
     video_fps: float = 30.0,
     repeats: int = 3,
+    rig: str = "floating",
 ) -> BenchResult:
-    """Measure the render fps and the real-time factors; see the module docstring."""
+    """Measure the render fps and the real-time factors; see the module docstring. ``rig``: the
+    workplace's rig (``"ur"``: the two arms; every camera placement there solves the camera arm)."""
     if frames < 1 or not seconds > 0 or not video_fps > 0 or repeats < 1:
         raise ConfigError(
             f"benchmark: need frames >= 1, seconds > 0, fps > 0, repeats >= 1; got {frames}, {seconds}, "
             f"{video_fps}, {repeats}"
         )
-    with Workplace(task, width=width, height=height) as wp:
+    with Workplace(task, width=width, height=height, rig=rig) as wp:
         _render_window(wp, 5)  # warm up: GL context, shaders
         fps = [_render_window(wp, frames) for _ in range(repeats)]
         rendering = [seconds / _session(wp, seconds, video_fps, render=True) for _ in range(repeats)]
