@@ -170,6 +170,8 @@ def test_ik_tracks_within_the_speed_limits_and_keeps_the_arms_apart(homes: tuple
     assert step.camera_error > 0.04 and step.gripper_error < 0.005, step  # the camera gives way
     with pytest.raises(ConfigError, match="finite"):
         ik.set_targets(tcp=np.full((4, 4), np.nan))
+    with pytest.raises(UnknownChoiceError, match="choose one of: daqp"):
+        DualArmIK(model, solver="cplex")
 
 
 def test_reachable_views_are_cached_per_position(homes: tuple[np.ndarray, np.ndarray]) -> None:

@@ -15,9 +15,10 @@ from dataclasses import dataclass
 
 import mink
 import numpy as np
+import qpsolvers
 from numpy.typing import ArrayLike, NDArray
 
-from telecam.errors import ConfigError
+from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.sim.arms.layout import CONTROL_DT
 from telecam.sim.arms.mjcf import CAMERA_SITE
 from telecam.sim.arms.model import ArmsModel
@@ -104,6 +105,8 @@ class DualArmIK:
     ) -> None:
         if not dt > 0:
             raise ConfigError(f"IK tick must be > 0 s, got {dt}")
+        if solver not in qpsolvers.available_solvers:
+            raise UnknownChoiceError("QP solver", solver, qpsolvers.available_solvers)
         self.arms = model if model is not None else ArmsModel()
         self.dt = float(dt)
         self.gains = gains if gains is not None else IKGains()
