@@ -196,9 +196,10 @@ def test_reachable_views_are_cached_per_position(homes: tuple[np.ndarray, np.nda
 def test_ik_benchmark_and_command(capsys: pytest.CaptureFixture[str]) -> None:
     median, p90 = time_ik(ticks=20, repeats=1)
     assert 0 < median <= p90
-    assert main(["arms-bench", "--ticks", "10", "--repeats", "1", "--no-reach", "--no-trials", "--json"]) == 0
+    argv = ["arms-bench", "--ticks", "10", "--repeats", "1", "--no-reach", "--no-trials", "--no-occlusion", "--json"]
+    assert main(argv) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["ik_ms_median"] > 0 and out["reach"] == [] and out["trials"] == []
+    assert out["ik_ms_median"] > 0 and out["reach"] == [] and out["trials"] == [] and out["occlusion"] == []
 
 
 def test_candidate_masks_and_the_single_view_test(homes: tuple[np.ndarray, np.ndarray]) -> None:

@@ -15,6 +15,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     bench.add_argument("--ticks", type=int, default=1000, help="control ticks per window (default 1000)")
     bench.add_argument("--repeats", type=int, default=3, help="windows; the best is reported (default 3)")
     bench.add_argument("--no-trials", action="store_true", help="skip the scripted pick-and-place on both rigs")
+    bench.add_argument("--no-occlusion", action="store_true", help="skip the occlusion figures")
     bench.add_argument("--no-reach", action="store_true", help="skip the reach figures")
     bench.add_argument("--json", action="store_true", help="print one JSON object")
     bench.set_defaults(func=_bench)
@@ -23,7 +24,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _bench(args: argparse.Namespace) -> int:
     from telecam.sim.arms.bench import run_arms_bench
 
-    result = run_arms_bench(args.ticks, args.repeats, trials=not args.no_trials, reach=not args.no_reach)
+    result = run_arms_bench(
+        args.ticks, args.repeats, trials=not args.no_trials, occlusion=not args.no_occlusion, reach=not args.no_reach
+    )
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     if args.json:
         print(json.dumps({**result.to_dict(), "cpus": os.cpu_count(), "load_average_1min": round(load, 2)}))
@@ -38,6 +41,11 @@ def _bench(args: argparse.Namespace) -> int:
             f"scripted {t.rig:8s} {t.task:15s} {'success' if t.success else 'FAILED'}{iou}, "
             f"{t.seconds:.2f} s simulated, real-time factor {t.realtime_factor:.1f}"
         )
+    for o in result.occlusion:
+        views = ", ".join(f"({t:.0f}, {p:.0f})" for t, p in o.views)
+        start = " ".join(f"{v:.2f}" for v in o.at_start)
+        grasp = " ".join(f"{v:.2f}" for v in o.at_grasp)
+        print(f"visible red cube {o.rig:8s} {o.task:15s} views {views}: start {start}; at the grasp {grasp}")
     for f in result.reach:
         by = ", ".join(f"r={r:.1f}: {v:.1%}" for r, v in zip(f.radii, f.by_radius, strict=True))
         print(f"reach {f.task:15s} {f.target:12s} {by}; any r: {f.any_radius:.1%} ({f.seconds:.2f} s)")

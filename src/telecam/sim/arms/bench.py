@@ -8,6 +8,9 @@ of the paper's feasible region the camera arm reaches, per task.
 - *Pick-and-place*: the scripted operator (:func:`telecam.sim.scripted.pick_and_place`) in each
   task's fixed state on both rigs: success, IoU, simulated seconds and the real-time factor
   (simulated over wall-clock seconds, frames not rendered).
+- *Occlusion*: the visible fraction of the red cube (:func:`telecam.sim.occlusion.visible_fraction`,
+  320 x 180) from :data:`OCCLUSION_VIEWS` on both rigs, at the start and with the TCP at the grasp
+  (the moment before the fingers close).
 - *Reach*: for each task's fixed initial state (Study 1) and each of its targets (the red cube;
   the place target), the share of a 5-degree grid of the feasible region (``theta`` 30..80,
   ``phi`` -50..90 deg) that the camera arm reaches at ``r = 0.5, 0.6, 0.7`` m, the gripper arm at
@@ -24,19 +27,25 @@ import numpy as np
 
 from telecam.errors import ConfigError
 from telecam.geometry.region import DEFAULT_REGION
+from telecam.geometry.rotations import quat_to_yaw
 from telecam.geometry.spherical import Viewpoint
 from telecam.sim.arms.ik import DualArmIK
 from telecam.sim.arms.model import ArmsModel, camera_pose, tcp_pose
 from telecam.sim.arms.reach import DEFAULT_RADII, ReachableViews, region_grid, start_postures
+from telecam.sim.occlusion import OCCLUSION_SIZE, body_geoms, visible_fraction
+from telecam.sim.render import FrameRenderer
 from telecam.sim.scene import RIGS
-from telecam.sim.scripted import pick_and_place
+from telecam.sim.scripted import APPROACH, go_to, pick_and_place
 from telecam.sim.tasks import GRIPPER_START, TASKS, task_spec
 from telecam.sim.workplace import Workplace
 
 __all__ = [
+    "OCCLUSION_VIEWS",
     "ArmsBenchResult",
+    "OcclusionFigure",
     "ReachFigure",
     "TrialFigure",
+    "occlusion_figures",
     "reach_figures",
     "run_arms_bench",
     "time_ik",
@@ -72,12 +81,28 @@ class TrialFigure:
 
 
 @dataclass(frozen=True)
+class OcclusionFigure:
+    """The red cube's visible fraction from each of ``views`` ((theta, phi) deg, r = 0.6 m)."""
+
+    rig: str
+    task: str
+    views: tuple[tuple[float, float], ...]
+    at_start: tuple[float, ...]
+    at_grasp: tuple[float, ...]
+
+
+OCCLUSION_VIEWS = ((55.0, 20.0), (30.0, 20.0), (80.0, 20.0), (55.0, -50.0), (55.0, 90.0))
+"""Views ``(theta, phi)`` deg of the occlusion figure: the start view, the region's top, bottom and sides."""
+
+
+@dataclass(frozen=True)
 class ArmsBenchResult:
     ticks: int
     repeats: int
     ik_ms_median: float
     ik_ms_p90: float
     trials: tuple[TrialFigure, ...] = field(default_factory=tuple)
+    occlusion: tuple[OcclusionFigure, ...] = field(default_factory=tuple)
     reach: tuple[ReachFigure, ...] = field(default_factory=tuple)
 
     def to_dict(self) -> dict[str, Any]:
@@ -152,9 +177,46 @@ def trial_figures(rigs: tuple[str, ...] = RIGS) -> tuple[TrialFigure, ...]:
     return tuple(out)
 
 
-def run_arms_bench(ticks: int = 1000, repeats: int = 3, *, trials: bool = True, reach: bool = True) -> ArmsBenchResult:
-    """The IK's cost per tick, (``trials``) the scripted trials and (``reach``) the reach figures."""
+def _visible_from_views(wp: Workplace, renderer: FrameRenderer, geoms: list[int]) -> tuple[float, ...]:
+    out = []
+    for theta, phi in OCCLUSION_VIEWS:
+        wp.set_camera(Viewpoint.from_degrees(theta, phi))
+        out.append(visible_fraction(renderer, wp.rig.data, wp._mjv_camera, geoms))
+    return tuple(out)
+
+
+def occlusion_figures(rigs: tuple[str, ...] = RIGS) -> tuple[OcclusionFigure, ...]:
+    """The red cube's visible fraction at the start and at the grasp (see the module docstring)."""
+    out = []
+    for rig in rigs:
+        for name in TASKS:
+            with Workplace(name, width=OCCLUSION_SIZE[0], height=OCCLUSION_SIZE[1], rig=rig) as wp:
+                renderer = FrameRenderer(wp.rig.model)
+                try:
+                    geoms = body_geoms(wp.rig.model, wp.rig.red)
+                    start = _visible_from_views(wp, renderer, geoms)
+                    red = wp.target()
+                    yaw = float(quat_to_yaw(red.quaternion)) + np.pi / 2
+                    go_to(wp, red.position + np.array([0.0, 0.0, APPROACH]), yaw)
+                    go_to(wp, red.position, yaw)
+                    grasp = _visible_from_views(wp, renderer, geoms)
+                finally:
+                    renderer.close()
+            out.append(OcclusionFigure(rig, name, OCCLUSION_VIEWS, start, grasp))
+    return tuple(out)
+
+
+def run_arms_bench(
+    ticks: int = 1000, repeats: int = 3, *, trials: bool = True, occlusion: bool = True, reach: bool = True
+) -> ArmsBenchResult:
+    """The IK's cost per tick and (each unless switched off) the trial, occlusion and reach figures."""
     median, p90 = time_ik(ticks, repeats)
     return ArmsBenchResult(
-        ticks, repeats, median, p90, trial_figures() if trials else (), reach_figures() if reach else ()
+        ticks,
+        repeats,
+        median,
+        p90,
+        trial_figures() if trials else (),
+        occlusion_figures() if occlusion else (),
+        reach_figures() if reach else (),
     )
