@@ -210,6 +210,9 @@ def test_candidate_masks_and_the_single_view_test(homes: tuple[np.ndarray, np.nd
     assert mask.shape == (len(candidates),) and mask.mean() > 0.9
     assert views.reachable(Viewpoint.from_degrees(55.0, 20.0), centre)
     assert not views.reachable(Viewpoint.from_degrees(80.0, 180.0, 0.7), centre)
+    path = [Viewpoint.from_degrees(80.0, phi, 0.7) for phi in (20.0, 90.0, 135.0, 180.0)]
+    k = views.reachable_prefix(path, centre)
+    assert 1 <= k < len(path) and all(views.reachable(v, centre) for v in path[:k])
 
 
 @pytest.mark.parametrize("task", TASKS)

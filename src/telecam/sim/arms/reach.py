@@ -163,6 +163,15 @@ class ReachableViews:
         self.model.set(gripper=self.gripper_q)
         return len(feasible_solutions(self.model, "camera", camera_pose(view, target))) > 0
 
+    def reachable_prefix(self, path: Sequence[Viewpoint], target: ArrayLike) -> int:
+        """How many views at the start of ``path`` the camera arm can take about ``target`` (3,): a
+        planner flies ``path[:k]`` and ends the flight at the last reachable view (``k == len(path)``:
+        all of it)."""
+        for k, view in enumerate(path):
+            if not self.reachable(view, target):
+                return k
+        return len(path)
+
     @cached_property
     def _views(self) -> list[list[Viewpoint]]:
         theta, phi, _ = directions_to_spherical(self.directions)
