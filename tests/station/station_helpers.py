@@ -12,9 +12,9 @@ import numpy as np
 from telecam.data.record import ControlSequence
 from telecam.data.state import ManipulationState
 from telecam.geometry import Viewpoint
+from telecam.lifecycle.serving import ServingModel
 from telecam.model.api import ScoredView
 from telecam.station.config import StationConfig
-from telecam.station.serving import ServingModel
 from telecam.station.session import Session
 
 TINY_CONFIG = {"hidden": (32, 32), "motion_hidden": 16, "motion_dim": 8, "n_sphere": 300}

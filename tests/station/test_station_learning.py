@@ -13,13 +13,13 @@ import pytest
 from telecam.cli import main
 from telecam.data.jsonl import read_sequences
 from telecam.data.sqlite import SequenceStore
+from telecam.lifecycle.default_model import RECIPE_FILE, ensure_default_model, recipe_commands, reproduce_command
+from telecam.lifecycle.serving import load_predictor
+from telecam.lifecycle.supervisor import OnlineTrainer
+from telecam.lifecycle.trainer import TrainerSettings, latest_checkpoint
 from telecam.model.checkpoint import load_checkpoint
 from telecam.model.config import ModelConfig
 from telecam.operators import generate
-from telecam.station.default_model import RECIPE_FILE, ensure_default_model, recipe_commands, reproduce_command
-from telecam.station.service import load_predictor
-from telecam.station.supervisor import OnlineTrainer
-from telecam.station.trainer import TrainerSettings, latest_checkpoint
 from tests.station.station_helpers import TINY_CONFIG
 
 

@@ -155,7 +155,7 @@ def _measure(page: Any, s: BenchSettings) -> dict[str, Any]:
 def served(settings: BenchSettings, *, mode: str = "manual", task: str = "top-place") -> Iterator[tuple[str, str]]:
     """A real ``telecam serve`` subprocess on a free port of 127.0.0.1 with a throw-away database
     (online training only with ``settings.trainer``); yields its address and token, and ends it."""
-    from telecam.station.default_model import DEMONSTRATIONS_FILE, ensure_default_model
+    from telecam.lifecycle.default_model import DEMONSTRATIONS_FILE, ensure_default_model
     from telecam.station.server import free_port
 
     model = settings.model or str(ensure_default_model(say=lambda m: print(m, file=sys.stderr)))

@@ -32,8 +32,8 @@ from telecam.camera import (
     make_controller,
 )
 from telecam.geometry.spherical import Viewpoint
+from telecam.lifecycle.serving import VersionedPredictor
 from telecam.sim import Workplace
-from telecam.station.serving import VersionedPredictor
 
 __all__ = ["CameraLink", "alternatives_settings"]
 

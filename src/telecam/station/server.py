@@ -12,9 +12,9 @@ from types import TracebackType
 import uvicorn
 
 from telecam.errors import ConfigError
+from telecam.lifecycle.default_model import reproduce_command
 from telecam.station.app import create_app
 from telecam.station.config import StationConfig
-from telecam.station.default_model import reproduce_command
 from telecam.station.service import Station
 
 __all__ = ["MAX_WS_MESSAGE_BYTES", "ThreadedServer", "check_port", "free_port", "serve", "station_url"]

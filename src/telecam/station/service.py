@@ -3,7 +3,7 @@
 Records are committed by one writer thread (a commit waits for its fsync; the session threads
 never do), in the order the attempts finished. After each commit the serving model counts
 one recorded interaction, and a background thread does any swap that fell due (see
-:mod:`telecam.station.serving`) and closes expired sessions.
+:mod:`telecam.lifecycle.serving`) and closes expired sessions.
 """
 
 from __future__ import annotations
@@ -20,38 +20,27 @@ from typing import TYPE_CHECKING, Any
 from telecam.data.record import ControlSequence
 from telecam.data.sqlite import SequenceStore
 from telecam.errors import TelecamError
+from telecam.lifecycle.serving import ServingModel, load_predictor
+from telecam.lifecycle.supervisor import OnlineTrainer
+from telecam.lifecycle.trainer import TrainerSettings, latest_checkpoint, next_version
 from telecam.model.api import Predictor
 from telecam.model.config import ModelConfig
 from telecam.station.config import StationConfig
-from telecam.station.serving import ServingModel
 from telecam.station.session import Session
 from telecam.station.sessions import SessionHandle, SessionRegistry, new_handle
 from telecam.station.streaming import Outbox, RateMeter
-from telecam.station.supervisor import OnlineTrainer
-from telecam.station.trainer import TrainerSettings, latest_checkpoint, next_version
 from telecam.station.unsaved import UnsavedRecords
 
 if TYPE_CHECKING:
     from telecam.station.study_desk import StudyDesk
 
-__all__ = ["Station", "load_predictor"]
+__all__ = ["Station"]
 
 log = logging.getLogger("telecam.station")
 
 POLL_S = 0.25
 """Seconds between the background thread's looks for due swaps."""
 REAP_EVERY_S = 5.0
-
-
-def load_predictor(folder: Path, precision: str = "auto", device: str = "auto") -> tuple[Predictor, int]:
-    """A checkpoint folder's predictor (``precision`` by the CPU's capability unless given; on
-    the GPU where ``device`` says so) and its version."""
-    from telecam.model.precision import resolve_device
-    from telecam.model.predictor import ViewpointPredictor
-
-    dev = "cpu" if precision == "int8" else str(resolve_device(device))
-    predictor = ViewpointPredictor.load(folder, precision=precision, device=dev)
-    return predictor, predictor.version
 
 
 class Station:
@@ -108,7 +97,7 @@ class Station:
     @classmethod
     def from_config(cls, config: StationConfig, *, say: Any = print) -> Station:
         """Load the serving model (``config.model``, or the default model, made on first use)."""
-        from telecam.station.default_model import DEMONSTRATIONS_FILE, ensure_default_model
+        from telecam.lifecycle.default_model import DEMONSTRATIONS_FILE, ensure_default_model
 
         base = config.train_data
         if config.model is None:

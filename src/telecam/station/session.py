@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 from telecam.camera.settings import MODES, ModeConfig
 from telecam.data.record import ControlSequence
 from telecam.errors import TelecamError, UnknownChoiceError
+from telecam.lifecycle.serving import ServingModel, VersionedPredictor
 from telecam.sim import GripperCommand, Workplace
 from telecam.sim.constants import TIMESTEP_S
 from telecam.sim.tasks import TASKS
@@ -38,7 +39,6 @@ from telecam.station.camera_link import CameraLink, alternatives_settings
 from telecam.station.config import StationConfig
 from telecam.station.protocol import Control, Message, NextView, Request, Reset, Toggle
 from telecam.station.reports import attempt_meta, outcome_message, status_message
-from telecam.station.serving import ServingModel, VersionedPredictor
 
 __all__ = ["HOLD_TIMEOUT_S", "Session"]
 

@@ -30,8 +30,8 @@ from telecam.errors import ConfigError, DataError, TelecamError
 from telecam.geometry.spherical import Viewpoint
 from telecam.lab.plan import Step, StudyPlan, make_plan
 from telecam.lab.store import StudyStore
+from telecam.lifecycle.serving import ServingModel
 from telecam.station.config import StationConfig
-from telecam.station.serving import ServingModel
 from telecam.station.sessions import SessionHandle, SessionRegistry, new_handle
 from telecam.station.streaming import Outbox
 from telecam.station.study_pages import state_message

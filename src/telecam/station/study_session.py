@@ -30,10 +30,10 @@ from telecam.camera.settings import MODES, ModeConfig
 from telecam.data.record import ControlSequence
 from telecam.errors import ConfigError, TelecamError, UnknownChoiceError
 from telecam.geometry.spherical import Viewpoint
+from telecam.lifecycle.serving import ServingModel
 from telecam.sim import Workplace
 from telecam.station.config import StationConfig
 from telecam.station.protocol import Message, Reset
-from telecam.station.serving import ServingModel
 from telecam.station.session import Post, Session
 from telecam.study.design import TrialSpec, masks_flights
 from telecam.study.measures import trial_row

@@ -1,6 +1,6 @@
 """The online trainer, supervised: started, watched, restarted with a back-off, stopped for sure.
 
-:class:`OnlineTrainer` runs :func:`telecam.station.trainer.train_forever` in a spawned process.
+:class:`OnlineTrainer` runs :func:`telecam.lifecycle.trainer.train_forever` in a spawned process.
 The station's background thread calls :meth:`OnlineTrainer.supervise` a few times a second: a
 trainer that died (a crash, an out-of-memory kill, a ``kill -9``) is logged with its exit code,
 said to the pages, and started again after :data:`BACKOFF_S` (doubling up to
@@ -23,11 +23,11 @@ from pathlib import Path
 from typing import Any
 
 from telecam.errors import ConfigError
-from telecam.station.trainer import TrainerSettings, latest_checkpoint, next_version, train_forever
+from telecam.lifecycle.trainer import TrainerSettings, latest_checkpoint, next_version, train_forever
 
 __all__ = ["BACKOFF_S", "DEATH_WINDOW_S", "MAX_BACKOFF_S", "MAX_DEATHS", "STOP_TIMEOUT_S", "OnlineTrainer"]
 
-log = logging.getLogger("telecam.station.trainer")
+log = logging.getLogger("telecam.lifecycle.trainer")
 
 BACKOFF_S = 2.0
 """Seconds before the first restart of a dead trainer; each further death doubles it."""
@@ -65,7 +65,7 @@ class OnlineTrainer:
         return None if self._process is None else self._process.pid
 
     def latest(self) -> tuple[int, Path] | None:
-        """The newest checkpoint written so far (see :func:`~telecam.station.trainer.latest_checkpoint`)."""
+        """The newest checkpoint written so far (see :func:`~telecam.lifecycle.trainer.latest_checkpoint`)."""
         return latest_checkpoint(self.settings.out)
 
     def start(self) -> None:

@@ -1,6 +1,6 @@
 """The online trainer (paper Fig. 2b): a background process that learns from the growing database.
 
-:class:`telecam.station.supervisor.OnlineTrainer` starts :func:`train_forever` in a *spawned* process (its own
+:class:`telecam.lifecycle.supervisor.OnlineTrainer` starts :func:`train_forever` in a *spawned* process (its own
 interpreter: no state shared with the server but the database file and the checkpoint
 folder). Every thread of the process runs at nice 19 under Linux's ``SCHED_IDLE`` policy (CPU
 time nobody else wants), on one torch thread, so the video stream keeps its CPU.
@@ -32,7 +32,7 @@ from telecam.errors import ConfigError
 __all__ = ["LATEST_FILE", "TrainerSettings", "latest_checkpoint", "next_version", "train_forever"]
 
 LATEST_FILE = "latest.json"
-log = logging.getLogger("telecam.station.trainer")
+log = logging.getLogger("telecam.lifecycle.trainer")
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ import pytest
 from telecam.data.state import ManipulationState
 from telecam.errors import ConfigError
 from telecam.geometry import Viewpoint
-from telecam.station.serving import ServingModel, VersionedPredictor
+from telecam.lifecycle.serving import ServingModel, VersionedPredictor
 from telecam.station.streaming import FramePacer, LatestFrame, Outbox
 from tests.station.station_helpers import FixedPredictor
 

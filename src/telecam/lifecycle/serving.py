@@ -22,9 +22,9 @@ from telecam.data.state import ManipulationState
 from telecam.errors import ConfigError
 from telecam.model.api import Predictor, ScoredView
 
-__all__ = ["Loader", "ServingModel", "VersionedPredictor"]
+__all__ = ["Loader", "ServingModel", "VersionedPredictor", "load_predictor"]
 
-log = logging.getLogger("telecam.station.serving")
+log = logging.getLogger("telecam.lifecycle.serving")
 
 Loader = Callable[[Path], tuple[Predictor, int]]
 """Loads a checkpoint folder: the predictor and its version."""
@@ -128,3 +128,14 @@ class VersionedPredictor:
         views = predictor.predict(state, top_k)
         self.last_version = version
         return views
+
+
+def load_predictor(folder: Path, precision: str = "auto", device: str = "auto") -> tuple[Predictor, int]:
+    """A checkpoint folder's predictor (``precision`` by the CPU's capability unless given; on
+    the GPU where ``device`` says so) and its version: the station's :data:`Loader`."""
+    from telecam.model.precision import resolve_device
+    from telecam.model.predictor import ViewpointPredictor
+
+    dev = "cpu" if precision == "int8" else str(resolve_device(device))
+    predictor = ViewpointPredictor.load(folder, precision=precision, device=dev)
+    return predictor, predictor.version

@@ -11,11 +11,11 @@ from pathlib import Path
 import pytest
 
 from telecam.data.sqlite import SequenceStore
+from telecam.lifecycle import supervisor
+from telecam.lifecycle.supervisor import OnlineTrainer
+from telecam.lifecycle.trainer import TrainerSettings
 from telecam.model.config import ModelConfig
 from telecam.operators import generate
-from telecam.station import supervisor
-from telecam.station.supervisor import OnlineTrainer
-from telecam.station.trainer import TrainerSettings
 from tests.station.station_helpers import TINY_CONFIG
 
 
