@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 from telecam.errors import ConfigError, DataError
 
 if TYPE_CHECKING:
+    from telecam.lab.web.config import StudyConfig
     from telecam.station.config import StationConfig
 
 __all__ = ["register"]
@@ -104,26 +105,34 @@ def cmd_serve(args: argparse.Namespace) -> int:
         model=Path(args.model) if args.model else None, swap_every=args.swap_every, train=train,
         train_epochs=args.train_epochs, precision=args.precision, device=args.device,
         train_data=Path(args.train_data) if args.train_data else None,
-        checkpoints=Path(args.checkpoints) if args.checkpoints else None, study=args.study,
-        participant=args.participant, study_trials=args.study_trials,
-        study_conditions=tuple(c.strip() for c in args.study_conditions.split(",")) if args.study_conditions else None,
+        checkpoints=Path(args.checkpoints) if args.checkpoints else None,
     )  # fmt: skip
-    if config.study is not None:
-        return _serve_study(config)
+    if args.study is not None:
+        from telecam.lab.web.config import StudyConfig
+
+        conditions = tuple(c.strip() for c in args.study_conditions.split(",")) if args.study_conditions else None
+        study = StudyConfig(args.study, participant=args.participant, trials=args.study_trials, conditions=conditions,
+                            seed=args.seed)  # fmt: skip
+        return _serve_study(config, study)
+    for name in ("participant", "study_trials", "study_conditions"):
+        if getattr(args, name) is not None:
+            raise ConfigError(f"station: {name} needs a study (--study study1|study2)")
     return serve(config)
 
 
-def _serve_study(config: StationConfig) -> int:
+def _serve_study(config: StationConfig, study: StudyConfig) -> int:
     """``telecam serve --study``: check the study, print its link, serve."""
+    from telecam.lab.web.config import study_url
+    from telecam.lab.web.desk import check_study
+    from telecam.lab.web.routes import StudyExtension
     from telecam.station.server import free_port, serve
-    from telecam.station.study_desk import check_study, study_url
 
-    check_study(config)  # a bad ID or shortened plan ends here, before the link is printed
+    check_study(study, config)  # a bad ID or shortened plan ends here, before the link is printed
     if config.port == 0:
         config = replace(config, port=free_port(config.host))
-    who = f"participant {config.participant}" if config.participant else "the page asks for the participant"
-    print(f"telecam study: {config.study}, {who}: {study_url(config)}")
-    return serve(config)
+    who = f"participant {study.participant}" if study.participant else "the page asks for the participant"
+    print(f"telecam study: {study.design}, {who}: {study_url(config, study)}")
+    return serve(config, parts=lambda station: [StudyExtension(study, station)], fixed_model=True)
 
 
 def cmd_export(args: argparse.Namespace) -> int:

@@ -2,8 +2,8 @@
 
 Routes: ``GET /`` (the page), ``/static/*`` (its script and style), ``GET /api/health``,
 ``GET /api/stats`` (see :meth:`telecam.station.service.Station.stats`) and the websocket
-``/ws?session=ID``; in the study mode also ``/study`` and ``/study/...``
-(:mod:`telecam.station.study_app`). Every request passes
+``/ws?session=ID``, and the routes of the parts given as ``extensions``
+(:mod:`telecam.station.extensions`; the studies with people add ``/study``). Every request passes
 :class:`~telecam.station.auth.AccessMiddleware` first.
 
 Per websocket three tasks run: the receiver validates each message (junk is dropped with a
@@ -20,7 +20,7 @@ import contextlib
 import json
 import logging
 import time
-from collections.abc import AsyncIterator, Callable
+from collections.abc import AsyncIterator, Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +32,7 @@ from starlette.websockets import WebSocketDisconnect
 from telecam.camera.settings import MODES
 from telecam.sim.tasks import TASKS
 from telecam.station.auth import AccessMiddleware, AccessPolicy
+from telecam.station.extensions import Extension
 from telecam.station.protocol import Ack, ProtocolError, parse_message
 from telecam.station.service import Station
 from telecam.station.sessions import SessionHandle, SessionLimitError, SessionRegistry, valid_session_id
@@ -133,8 +134,8 @@ async def serve_session(
     hello: dict[str, Any] | None = None,
 ) -> None:
     """Connect the accepted websocket ``ws`` to ``handle`` (a session of ``registry``) until either
-    side ends; ``hello``: fields added to (or replacing those of) the ``hello`` message (the study
-    mode's step)."""
+    side ends; ``hello``: fields added to (or replacing those of) the ``hello`` message (what an
+    extension's session adds)."""
     ready = await asyncio.to_thread(handle.runner.ready.wait, OPEN_TIMEOUT_S)
     if not ready or handle.runner.error is not None:
         reason = f"the session could not start: {handle.runner.error}"
@@ -222,8 +223,9 @@ async def _send_messages(ws: WebSocket, handle: SessionHandle) -> None:
             await ws.send_text(json.dumps(message))
 
 
-def create_app(station: Station) -> FastAPI:
-    """The ASGI app of ``station`` (started and stopped with the app's lifespan)."""
+def create_app(station: Station, extensions: Sequence[Extension] = ()) -> FastAPI:
+    """The ASGI app of ``station`` (started and stopped with the app's lifespan), with the routes
+    of ``extensions`` (each joins the station: :meth:`Station.extend`)."""
 
     @contextlib.asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
@@ -235,6 +237,9 @@ def create_app(station: Station) -> FastAPI:
 
     app = FastAPI(title="telecam station", lifespan=lifespan, docs_url=None, redoc_url=None, openapi_url=None)
     app.add_middleware(AccessMiddleware, policy=AccessPolicy(station.config.token))
+    for part in extensions:
+        station.extend(part)
+        part.add_routes(app)
     app.mount("/static", StaticFiles(directory=STATIC), name="static")
 
     @app.get("/", include_in_schema=False)
@@ -254,8 +259,4 @@ def create_app(station: Station) -> FastAPI:
     async def session_socket(ws: WebSocket) -> None:
         await _session_socket(station, ws)
 
-    if station.study is not None:
-        from telecam.station.study_app import add_study_routes
-
-        add_study_routes(app, station, station.study)
     return app

@@ -52,10 +52,6 @@ class StationConfig:
     JSONL records the trainer learns from besides the database; ``None``: the default model's
     demonstrations when that model serves), ``checkpoints`` (folder of the trainer's checkpoints;
     ``None``: beside ``db``).
-    A study with people (``None``: none; see :mod:`telecam.station.study_desk`): ``study``
-    (``"study1"`` or ``"study2"``, served at ``/study``; the model stays fixed, so ``train`` must
-    be false), ``participant`` (the ID the printed link opens; the page asks when ``None``),
-    ``study_trials`` and ``study_conditions`` (a shorter plan: see :func:`telecam.lab.plan.make_plan`).
     """
 
     host: str = "127.0.0.1"
@@ -83,10 +79,6 @@ class StationConfig:
     device: str = "auto"
     train_data: Path | None = None
     checkpoints: Path | None = None
-    study: str | None = None
-    participant: str | None = None
-    study_trials: int | None = None
-    study_conditions: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.host, str) or not self.host.strip():
@@ -133,33 +125,10 @@ class StationConfig:
                 raise ConfigError(f"station: {name} must be true or false, got {getattr(self, name)!r}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ConfigError(f"station: seed must be an integer >= 0, got {self.seed!r}")
-        self._check_study()
         for name in ("db", "model", "train_data", "checkpoints"):
             value = getattr(self, name)
             if value is not None:
                 object.__setattr__(self, name, Path(value))
-
-    def _check_study(self) -> None:
-        if self.study is None:
-            for name in ("participant", "study_trials", "study_conditions"):
-                if getattr(self, name) is not None:
-                    raise ConfigError(f"station: {name} needs a study (--study study1|study2)")
-            return
-        from telecam.study.design import DESIGNS
-
-        if self.study not in DESIGNS:
-            raise UnknownChoiceError("study design", self.study, DESIGNS)
-        if self.train:
-            raise ConfigError("station: a study serves a fixed model (as in the paper); turn online training off")
-        if self.participant is not None and (not isinstance(self.participant, str) or not self.participant.strip()):
-            raise ConfigError(f"station: participant must be an ID such as P07, got {self.participant!r}")
-        if self.study_trials is not None:
-            _int_in(self, "study_trials", 1, 100)
-        if self.study_conditions is not None:
-            conditions = self.study_conditions
-            if isinstance(conditions, str) or not all(isinstance(c, str) for c in conditions) or not conditions:
-                raise ConfigError(f"station: study_conditions must be camera mode names, got {conditions!r}")
-            object.__setattr__(self, "study_conditions", tuple(conditions))
 
     @property
     def checkpoint_dir(self) -> Path:

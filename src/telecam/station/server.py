@@ -6,7 +6,7 @@ import logging
 import socket
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from types import TracebackType
 
 import uvicorn
@@ -15,9 +15,10 @@ from telecam.errors import ConfigError
 from telecam.lifecycle.default_model import reproduce_command
 from telecam.station.app import create_app
 from telecam.station.config import StationConfig
+from telecam.station.extensions import Extension
 from telecam.station.service import Station
 
-__all__ = ["MAX_WS_MESSAGE_BYTES", "ThreadedServer", "check_port", "free_port", "serve", "station_url"]
+__all__ = ["MAX_WS_MESSAGE_BYTES", "Parts", "ThreadedServer", "check_port", "free_port", "serve", "station_url"]
 
 MAX_WS_MESSAGE_BYTES = 64 * 1024
 """Largest websocket message uvicorn accepts at all (the protocol refuses far smaller ones)."""
@@ -40,9 +41,13 @@ def station_url(config: StationConfig, port: int | None = None) -> str:
     return f"{url}?token={config.token}" if config.token else url
 
 
-def _uvicorn_config(station: Station, port: int) -> uvicorn.Config:
+Parts = Callable[[Station], Sequence[Extension]]
+"""Makes the parts served beside the station (:mod:`telecam.station.extensions`), given the station."""
+
+
+def _uvicorn_config(station: Station, port: int, extensions: Sequence[Extension] = ()) -> uvicorn.Config:
     return uvicorn.Config(
-        create_app(station), host=station.config.host.strip("[]"), port=port, log_level="warning",
+        create_app(station, extensions), host=station.config.host.strip("[]"), port=port, log_level="warning",
         ws_max_size=MAX_WS_MESSAGE_BYTES, ws_ping_interval=20.0, ws_ping_timeout=20.0, lifespan="on",
     )  # fmt: skip
 
@@ -62,33 +67,49 @@ def _say(message: str) -> None:
     print(message, flush=True)  # at once, also into a log file: the first start's progress is read live
 
 
-def serve(config: StationConfig, *, say: Callable[[str], None] = _say) -> int:
-    """Run the station until interrupted (the ``telecam serve`` command); returns an exit code."""
+def serve(
+    config: StationConfig,
+    *,
+    say: Callable[[str], None] = _say,
+    parts: Parts | None = None,
+    fixed_model: bool = False,
+) -> int:
+    """Run the station until interrupted (the ``telecam serve`` command); returns an exit code.
+    ``parts``: the extensions to serve beside it; ``fixed_model``: its model never swaps."""
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
     port = config.port or free_port(config.host)
     check_port(config.host, port)  # before the model is loaded (or made: minutes)
-    station = Station.from_config(config, say=say)
+    station = Station.from_config(config, say=say, fixed_model=fixed_model)
+    extensions = parts(station) if parts is not None else ()
     training = f"on (swap every {config.swap_every} records)" if station.trainer is not None else "off"
     say(f"telecam station: {station_url(config, port)}")
     say(f"  database {config.db} ({station.store.count()} records), model v{station.serving.version} "
         f"from {station.model_dir}, online training {training}")  # fmt: skip
     if config.model is None and station.model_dir is not None:
         say(f"  the default model is reproduced by: {reproduce_command(station.model_dir)}")
-    server = uvicorn.Server(_uvicorn_config(station, port))
+    server = uvicorn.Server(_uvicorn_config(station, port, extensions))
     server.run()
     return 0
 
 
 class ThreadedServer:
     """A station served by uvicorn in a background thread (a context manager); :attr:`url` is
-    its page (with the token), :attr:`base` the address without it."""
+    its page (with the token), :attr:`base` the address without it; ``extensions`` are served
+    beside the station (:func:`telecam.station.app.create_app`)."""
 
-    def __init__(self, station: Station, *, port: int | None = None, startup_timeout: float = 60.0) -> None:
+    def __init__(
+        self,
+        station: Station,
+        *,
+        port: int | None = None,
+        extensions: Sequence[Extension] = (),
+        startup_timeout: float = 60.0,
+    ) -> None:
         self.station = station
         self.port = port or free_port(station.config.host)
         self.base = f"http://{station.config.url_host}:{self.port}"
         self.url = station_url(station.config, self.port)
-        self._server = uvicorn.Server(_uvicorn_config(station, self.port))
+        self._server = uvicorn.Server(_uvicorn_config(station, self.port, extensions))
         self._thread = threading.Thread(target=self._server.run, name="telecam-uvicorn", daemon=True)
         self._timeout = startup_timeout
 

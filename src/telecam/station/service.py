@@ -15,7 +15,7 @@ import threading
 from concurrent.futures import ThreadPoolExecutor
 from functools import partial
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from telecam.data.record import ControlSequence
 from telecam.data.sqlite import SequenceStore
@@ -26,13 +26,11 @@ from telecam.lifecycle.trainer import TrainerSettings, latest_checkpoint, next_v
 from telecam.model.api import Predictor
 from telecam.model.config import ModelConfig
 from telecam.station.config import StationConfig
+from telecam.station.extensions import Extension
 from telecam.station.session import Session
 from telecam.station.sessions import SessionHandle, SessionRegistry, new_handle
 from telecam.station.streaming import Outbox, RateMeter
 from telecam.station.unsaved import UnsavedRecords
-
-if TYPE_CHECKING:
-    from telecam.station.study_desk import StudyDesk
 
 __all__ = ["Station"]
 
@@ -45,8 +43,9 @@ REAP_EVERY_S = 5.0
 
 class Station:
     """See the module docstring. ``model_config``: the serving model's configuration (what the
-    trainer trains); ``base_data``: JSONL records the trainer learns from besides the database.
-    With ``config.study``, :attr:`study` runs the study with people (its model never swaps)."""
+    trainer trains); ``base_data``: JSONL records the trainer learns from besides the database;
+    ``fixed_model``: the serving model never swaps (a study with people serves one model, as in
+    the paper). Parts served beside the station's own sessions join with :meth:`extend`."""
 
     def __init__(
         self,
@@ -57,6 +56,7 @@ class Station:
         model_config: ModelConfig | None = None,
         base_data: Path | None = None,
         model_dir: Path | None = None,
+        fixed_model: bool = False,
     ) -> None:
         self.config = config
         self.model_dir = model_dir
@@ -68,7 +68,7 @@ class Station:
             predictor,
             version,
             swap_every=config.swap_every,
-            latest=partial(latest_checkpoint, out) if config.study is None else None,  # a study's model stays
+            latest=None if fixed_model else partial(latest_checkpoint, out),
             loader=partial(load_predictor, precision=config.precision, device=config.device),
         )
         self.trainer: OnlineTrainer | None = None
@@ -80,11 +80,7 @@ class Station:
             )  # fmt: skip
             self.trainer = OnlineTrainer(settings)
         self.registry = SessionRegistry(self._new_handle, max_sessions=config.max_sessions, ttl_s=config.session_ttl_s)
-        self.study: StudyDesk | None = None
-        if config.study is not None:
-            from telecam.station.study_desk import StudyDesk
-
-            self.study = StudyDesk(config, self.serving, self.record, run_id=self.run_id)
+        self.extensions: list[Extension] = []
         self.frames_sent = RateMeter()
         self.recorded_this_run = 0
         self._writer = ThreadPoolExecutor(max_workers=1, thread_name_prefix="telecam-db")
@@ -95,7 +91,7 @@ class Station:
         self._started = False
 
     @classmethod
-    def from_config(cls, config: StationConfig, *, say: Any = print) -> Station:
+    def from_config(cls, config: StationConfig, *, say: Any = print, fixed_model: bool = False) -> Station:
         """Load the serving model (``config.model``, or the default model, made on first use)."""
         from telecam.lifecycle.default_model import DEMONSTRATIONS_FILE, ensure_default_model
 
@@ -107,7 +103,16 @@ class Station:
             folder = config.model
         predictor, version = load_predictor(folder, config.precision, config.device)
         mcfg = getattr(predictor, "config", None)
-        return cls(config, predictor, version, model_config=mcfg, base_data=base, model_dir=folder)
+        return cls(config, predictor, version, model_config=mcfg, base_data=base, model_dir=folder,
+                   fixed_model=fixed_model)  # fmt: skip
+
+    def extend(self, part: Extension) -> None:
+        """Run ``part`` with the station (see :mod:`telecam.station.extensions`)."""
+        self.extensions.append(part)
+
+    def registries(self) -> list[SessionRegistry]:
+        """The station's sessions and those of its parts."""
+        return [self.registry, *(p.registry for p in self.extensions if p.registry is not None)]
 
     # -- lifecycle ----------------------------------------------------------------------------------
     def start(self) -> None:
@@ -122,8 +127,8 @@ class Station:
         self._stop.set()
         self._poke.set()
         self.registry.close_all()
-        if self.study is not None:
-            self.study.close()  # its sessions end before the writer does: their last records are committed
+        for part in self.extensions:
+            part.close()  # its sessions end before the writer does: their last records are committed
         if self._poller.is_alive():
             self._poller.join(2.0)
         if self.trainer is not None:
@@ -202,16 +207,14 @@ class Station:
                     h.outbox.post({"type": "error", "message": said}, None)
             if waited >= REAP_EVERY_S:
                 waited = 0.0
-                self.registry.reap()
-                if self.study is not None:
-                    self.study.registry.reap()
+                for registry in self.registries():
+                    registry.reap()
 
     # -- monitoring ------------------------------------------------------------------------------------------
     def stats(self) -> dict[str, Any]:
         """``GET /api/stats``: ``frames_sent``, ``fps``, ``sequences_recorded``, ``model_version`` and more."""
         sessions = []
-        study = self.study.registry.handles() if self.study is not None else []
-        for h in [*self.registry.handles(), *study]:
+        for h in [h for registry in self.registries() for h in registry.handles()]:
             s, r = h.session, h.runner
             sessions.append({
                 "id": h.id[:8], "attached": h.connection is not None, "task": s.task, "mode": s.mode,

@@ -254,7 +254,7 @@ class Session:
 
     def _lay_out(self, wp: Workplace) -> None:
         """Reset ``wp`` for a new trial: the task's fixed state, or a random layout (``randomize``);
-        a study session lays out its trial's own (:mod:`telecam.station.study_session`)."""
+        a study session lays out its trial's own (:mod:`telecam.lab.web.session`)."""
         seed = int(self._rng.integers(2**31)) if self.config.randomize else None
         wp.reset(seed, randomize=self.config.randomize)
 

@@ -1,7 +1,8 @@
-"""The study mode's routes (added to the station's app when ``--study`` is given).
+"""The study mode's routes: a :class:`StudyExtension` of the station (``telecam serve --study``).
 
-- ``GET /study`` (``?participant=ID``): the study page (``static/study.html``); without an ID it
-  asks the experimenter for one;
+- ``GET /study`` (``?participant=ID``): the study page (``static/study.html``, beside this
+  module); without an ID it asks the experimenter for one; ``GET /static/study.js`` and
+  ``/static/study.css``, its script and style (the station's own ``/static`` serves the rest);
 - ``POST /study/api/begin`` ``{"participant"}``: start or resume the participant's plan; their state;
 - ``GET /study/api/state?participant=ID``: their state;
 - ``GET /study/api/participants``: every participant of the study and how far they got (the
@@ -10,7 +11,7 @@
 - websocket ``/study/ws?participant=ID&step=N``: the teleoperation of tutorial or trial step ``N``
   (the station's protocol, :mod:`telecam.station.protocol`), which starts that step's trial.
 
-Bodies are validated by :mod:`telecam.station.study_protocol`. A refusal is HTTP 400 with
+Bodies are validated by :mod:`telecam.lab.web.requests`. A refusal is HTTP 400 with
 ``{"error": reason}`` (``"field"`` too when an answer is the cause), nothing stored; a POST that
 is not JSON from this station's own origin is HTTP 403 (no other site's page can submit); acting on a
 step that is not the current one is HTTP 409 with ``{"error", "state"}``; a websocket for a step
@@ -23,6 +24,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+from collections.abc import Awaitable, Callable
 from pathlib import Path
 from typing import Any
 from urllib.parse import urlsplit
@@ -31,15 +33,19 @@ from fastapi import FastAPI, Request, WebSocket
 from fastapi.responses import FileResponse, JSONResponse
 
 from telecam.errors import DataError, TelecamError
+from telecam.lab.web.config import StudyConfig
+from telecam.lab.web.desk import StepConflict, StudyDesk
+from telecam.lab.web.requests import MAX_BODY_BYTES, MAX_STEP, parse_begin, parse_participant_id, parse_submit
 from telecam.station.app import serve_session
 from telecam.station.protocol import ProtocolError
 from telecam.station.service import Station
-from telecam.station.study_desk import StepConflict, StudyDesk
-from telecam.station.study_protocol import MAX_BODY_BYTES, MAX_STEP, parse_begin, parse_participant_id, parse_submit
+from telecam.station.sessions import SessionRegistry
 
-__all__ = ["CLOSE_STEP_GONE", "Forbidden", "add_study_routes"]
+__all__ = ["CLOSE_STEP_GONE", "STUDY_FILES", "Forbidden", "StudyExtension", "add_study_routes"]
 
 STATIC = Path(__file__).with_name("static")
+STUDY_FILES = ("study.js", "study.css")
+"""The study page's own files, served under ``/static/`` beside the station's."""
 CLOSE_STEP_GONE = 4410
 """Websocket close code: the step asked for is not (or no longer) the participant's current one."""
 
@@ -84,12 +90,22 @@ def _step_of(value: str | None) -> int:
     return int(value)
 
 
+def _file(path: Path) -> Callable[[], Awaitable[FileResponse]]:
+    async def get() -> FileResponse:
+        return FileResponse(path)
+
+    return get
+
+
 def add_study_routes(app: FastAPI, station: Station, desk: StudyDesk) -> None:
     """Add the routes of the module docstring to ``station``'s ``app``."""
 
     @app.get("/study", include_in_schema=False)
     async def study_page() -> FileResponse:
         return FileResponse(STATIC / "study.html", headers={"cache-control": "no-store"})
+
+    for name in STUDY_FILES:
+        app.add_api_route(f"/static/{name}", _file(STATIC / name), include_in_schema=False)
 
     @app.post("/study/api/begin")
     async def begin(request: Request) -> JSONResponse:
@@ -108,7 +124,7 @@ def add_study_routes(app: FastAPI, station: Station, desk: StudyDesk) -> None:
 
     @app.get("/study/api/participants")
     async def participants() -> JSONResponse:
-        return JSONResponse({"design": desk.config.study, "participants": await asyncio.to_thread(desk.participants)})
+        return JSONResponse({"design": desk.study.design, "participants": await asyncio.to_thread(desk.participants)})
 
     @app.post("/study/api/submit")
     async def submit(request: Request) -> JSONResponse:
@@ -129,3 +145,22 @@ def add_study_routes(app: FastAPI, station: Station, desk: StudyDesk) -> None:
             await ws.close(CLOSE_STEP_GONE)
             return
         await serve_session(station, ws, desk.registry, handle, resumed, desk.hello(handle))
+
+
+class StudyExtension:
+    """The study ``study`` served by ``station`` (an :class:`~telecam.station.extensions.Extension`:
+    give it to :func:`telecam.station.app.create_app`); :attr:`desk` runs it."""
+
+    def __init__(self, study: StudyConfig, station: Station) -> None:
+        self.station = station
+        self.desk = StudyDesk(study, station)
+
+    @property
+    def registry(self) -> SessionRegistry:
+        return self.desk.registry
+
+    def add_routes(self, app: FastAPI) -> None:
+        add_study_routes(app, self.station, self.desk)
+
+    def close(self) -> None:
+        self.desk.close()

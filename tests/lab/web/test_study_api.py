@@ -17,10 +17,11 @@ from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.geometry import Viewpoint
 from telecam.lab.questionnaires import TLX
 from telecam.lab.store import StudyStore
+from telecam.lab.web.config import StudyConfig
+from telecam.lab.web.routes import CLOSE_STEP_GONE, StudyExtension
 from telecam.station.config import StationConfig
 from telecam.station.server import ThreadedServer
 from telecam.station.service import Station
-from telecam.station.study_app import CLOSE_STEP_GONE
 from tests.station.station_helpers import FixedPredictor
 
 TOKEN = "study-api-test-token-0123456789"
@@ -30,10 +31,10 @@ TLX_ANSWERS = {"mental": 2, "physical": 3, "temporal": 1, "performance": 7, "eff
 @pytest.fixture(scope="module")
 def server(tmp_path_factory) -> Iterator[ThreadedServer]:
     tmp = tmp_path_factory.mktemp("study")
-    config = StationConfig(port=0, token=TOKEN, db=tmp / "station.db", width=64, height=36, train=False,
-                           study="study1", study_trials=1, study_conditions=("manual", "auto"))  # fmt: skip
-    station = Station(config, FixedPredictor([(Viewpoint.from_degrees(40.0, 70.0), 0.9)]), 0)
-    with ThreadedServer(station) as srv:
+    config = StationConfig(port=0, token=TOKEN, db=tmp / "station.db", width=64, height=36, train=False)
+    study = StudyConfig("study1", trials=1, conditions=("manual", "auto"))
+    station = Station(config, FixedPredictor([(Viewpoint.from_degrees(40.0, 70.0), 0.9)]), 0, fixed_model=True)
+    with ThreadedServer(station, extensions=[StudyExtension(study, station)]) as srv:
         yield srv
 
 
@@ -236,15 +237,17 @@ def test_the_study_page_is_served_behind_the_token_and_other_sites_cannot_submit
         assert "P10" not in store.participants()
 
 
-def test_station_config_of_a_study() -> None:
+def test_station_config_of_a_study(tmp_path, capsys) -> None:
+    station = Station(StationConfig(db=tmp_path / "s.db"), FixedPredictor([]), 0)
     with pytest.raises(ConfigError, match="fixed model"):
-        StationConfig(study="study1")
+        StudyExtension(StudyConfig("study1"), station)
+    station.store.close()
     with pytest.raises(UnknownChoiceError):
-        StationConfig(study="study3", train=False)
-    with pytest.raises(ConfigError, match="needs a study"):
-        StationConfig(participant="P01")
-    listed = StationConfig(study="study2", train=False, study_conditions=["assist"])  # type: ignore[arg-type]
-    assert listed.study_conditions == ("assist",)
+        StudyConfig("study3")
+    code = main(["serve", "--participant", "P01", "--db", str(tmp_path / "s.db")])
+    assert code == 2 and "participant needs a study (--study study1|study2)" in capsys.readouterr().err
+    listed = StudyConfig("study2", conditions=["assist"])  # type: ignore[arg-type]
+    assert listed.conditions == ("assist",)
 
 
 def test_serve_refuses_a_bad_participant_before_it_starts(capsys, tmp_path) -> None:

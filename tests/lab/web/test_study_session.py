@@ -10,8 +10,8 @@ import pytest
 
 from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.geometry import Viewpoint, angle_between
+from telecam.lab.web.session import StudySession, TrialSetup
 from telecam.station.protocol import CameraInput, Control, GripperInput, Request, Reset, Toggle
-from telecam.station.study_session import StudySession, TrialSetup
 from telecam.study.design import TrialSpec
 from tests.station.station_helpers import FakeClock, FixedPredictor, Harness
 
@@ -36,10 +36,10 @@ class StudyHarness(Harness):
         self.first = first
         self.trials: list[tuple[TrialSetup, dict[str, Any]]] = []
         self.seq = 0
-        super().__init__(predictor=FixedPredictor(VIEWS), clock=FakeClock(), train=False, study="study1")
+        super().__init__(predictor=FixedPredictor(VIEWS), clock=FakeClock(), train=False)
 
     def make_session(self, clock: Callable[[], float]) -> StudySession:
-        return StudySession("S" * 22, self.config, self.serving, setup=self.first, clock=clock,
+        return StudySession("S" * 22, self.config, self.serving, study="study1", setup=self.first, clock=clock,
                             on_trial=lambda s, row: self.trials.append((s, row)), record=self.records.append,
                             post=self.post)  # fmt: skip
 

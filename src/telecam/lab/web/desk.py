@@ -6,7 +6,7 @@ The :class:`StudyDesk` is the source of truth of where each participant is: thei
 renders :meth:`StudyDesk.state`. The page finishes the steps it can (an intro, a tutorial, a
 break, a questionnaire, the demographics, the ranking: :meth:`StudyDesk.submit`, the answers
 validated and stored before the step completes); a trial finishes in the simulation: its
-participant's :class:`~telecam.station.study_session.StudySession` reports the measures at the
+participant's :class:`~telecam.lab.web.session.StudySession` reports the measures at the
 final action that ends it, and the desk stores them and completes the step.
 
 Each participant has one session, kept while the page comes and goes; every (re)connection to a
@@ -26,22 +26,23 @@ from typing import Any, cast
 import numpy as np
 
 from telecam.data.record import ControlSequence
-from telecam.errors import ConfigError, DataError, TelecamError
+from telecam.errors import DataError, TelecamError
 from telecam.geometry.spherical import Viewpoint
 from telecam.lab.plan import Step, StudyPlan, make_plan
 from telecam.lab.store import StudyStore
-from telecam.lifecycle.serving import ServingModel
+from telecam.lab.web.config import StudyConfig, check_station
+from telecam.lab.web.pages import state_message
+from telecam.lab.web.requests import Submit
+from telecam.lab.web.session import SETUP_KINDS, StudySession, TrialSetup
 from telecam.station.config import StationConfig
+from telecam.station.service import Station
 from telecam.station.sessions import SessionHandle, SessionRegistry, new_handle
 from telecam.station.streaming import Outbox
-from telecam.station.study_pages import state_message
-from telecam.station.study_protocol import Submit
-from telecam.station.study_session import SETUP_KINDS, StudySession, TrialSetup
 from telecam.study.design import TrialSpec, make_design
 
-__all__ = ["StepConflict", "StudyDesk", "check_study", "plan_for", "study_url"]
+__all__ = ["StepConflict", "StudyDesk", "check_study", "plan_for"]
 
-log = logging.getLogger("telecam.station.study")
+log = logging.getLogger("telecam.lab.web")
 
 Record = Callable[[ControlSequence, Outbox | None], None]
 
@@ -54,56 +55,46 @@ class StepConflict(TelecamError):
         self.state = state
 
 
-def study_url(config: StationConfig, port: int | None = None) -> str:
-    """The study page's address (with the participant and the token where there are any).
+def plan_for(study: StudyConfig, participant: str) -> StudyPlan:
+    """A new plan for ``participant`` in ``study`` (its ``trials`` and ``conditions`` shorten it);
+    a ConfigError for a bad ID.
 
-    >>> study_url(StationConfig(port=8000, study="study1", participant="P07", train=False))
-    'http://127.0.0.1:8000/study?participant=P07'
-    """
-    query = [f"participant={config.participant}"] if config.participant else []
-    query += [f"token={config.token}"] if config.token else []
-    url = f"http://{config.url_host}:{config.port if port is None else port}/study"
-    return f"{url}?{'&'.join(query)}" if query else url
-
-
-def plan_for(config: StationConfig, participant: str) -> StudyPlan:
-    """A new plan for ``participant`` in ``config``'s study (``study_trials`` and ``study_conditions``
-    shorten it); a ConfigError for a bad ID.
-
-    >>> plan_for(StationConfig(study="study1", train=False, study_trials=1), "P02").order
+    >>> plan_for(StudyConfig("study1", trials=1), "P02").order
     ('dynamic', 'auto', 'random', 'manual')
     """
-    c = config
-    if c.study is None:
-        raise ConfigError("station: no study configured (--study study1|study2)")
-    return make_plan(c.study, participant, seed=c.seed, trials=c.study_trials, conditions=c.study_conditions)
+    return make_plan(study.design, participant, seed=study.seed, trials=study.trials, conditions=study.conditions)
 
 
-def check_study(config: StationConfig) -> StudyPlan:
-    """Refuse, before anything is served, a bad ``config.participant`` or a shortened plan that
-    cannot be (``study_trials`` beyond the design's): the plan of the participant, or of ``P1``
-    (the shape of a plan does not depend on the ID).
+def check_study(study: StudyConfig, station: StationConfig | None = None) -> StudyPlan:
+    """Refuse, before anything is served, a ``station`` that cannot serve a study
+    (:func:`~telecam.lab.web.config.check_station`), a bad ``study.participant`` or a shortened
+    plan that cannot be (``trials`` beyond the design's): the plan of the participant, or of
+    ``P1`` (the shape of a plan does not depend on the ID).
 
-    >>> check_study(StationConfig(study="study2", train=False, study_trials=9))
+    >>> check_study(StudyConfig("study2", trials=9))
     Traceback (most recent call last):
     ...
     telecam.errors.ConfigError: make_plan: trials must be an integer 1..4, got 9
     """
-    return plan_for(config, config.participant if config.participant is not None else "P1")
+    if station is not None:
+        check_station(station)
+    return plan_for(study, study.participant if study.participant is not None else "P1")
 
 
 class StudyDesk:
-    """The study of ``config`` (``config.study`` set) on the station's database; the station's
-    ``serving`` model (fixed during a study) and its ``record`` (commits a demonstration) serve
-    the participants' sessions. A bad ``config.participant`` or shortened plan is a ConfigError
-    here, at start (:func:`check_study`)."""
+    """The study ``study`` on ``station``'s database; the station's serving model (fixed during a
+    study) and its ``record`` (commits a demonstration) serve the participants' sessions. A bad
+    ``study.participant``, a shortened plan that cannot be or a station that trains online is a
+    ConfigError here, at start (:func:`check_study`)."""
 
-    def __init__(self, config: StationConfig, serving: ServingModel, record: Record, *, run_id: str = "local") -> None:
+    def __init__(self, study: StudyConfig, station: Station) -> None:
+        config = station.config
+        self.study = study
         self.config = config
-        self.design = make_design(check_study(config).design, seed=config.seed)
-        self.serving = serving
-        self.run_id = run_id
-        self._record = record
+        self.design = make_design(check_study(study, config).design, seed=study.seed)
+        self.serving = station.serving
+        self.run_id = station.run_id
+        self._record: Record = station.record
         self.store = StudyStore(config.db)
         self.registry = SessionRegistry(max_sessions=config.max_sessions, ttl_s=config.session_ttl_s)  # open_step's
         self._lock = threading.RLock()
@@ -117,13 +108,13 @@ class StudyDesk:
     # -- plans and states -----------------------------------------------------------------------------
     def begin(self, participant: str) -> dict[str, Any]:
         """Start ``participant``'s plan (:func:`plan_for`), or resume the stored one; their state."""
-        plan = plan_for(self.config, participant)
+        plan = plan_for(self.study, participant)
         with self._lock:
             self.store.begin(plan)
             return self.state(participant)
 
     def state(self, participant: str) -> dict[str, Any]:
-        """Where ``participant`` is (see :func:`~telecam.station.study_pages.state_message`)."""
+        """Where ``participant`` is (see :func:`~telecam.lab.web.pages.state_message`)."""
         with self._lock:
             plan, index = self.store.plan(participant), self.store.progress(participant)
         return state_message(plan, index, mask=self.design.mask)
@@ -134,7 +125,7 @@ class StudyDesk:
         ``finished``, ``next_kind``, ``started_at`` (Unix seconds)."""
         with self._lock:
             table = self.store.progress_table()
-        rows = table[table["design"] == self.config.study].drop(columns=["design", "number"])
+        rows = table[table["design"] == self.study.design].drop(columns=["design", "number"])
         records = rows.to_dict("records")
         return [{k: v.item() if isinstance(v, np.generic) else v for k, v in r.items()} for r in records]
 
@@ -209,7 +200,8 @@ class StudyDesk:
 
         def build(outbox: Outbox, seed: int) -> StudySession:
             return StudySession(
-                sid, self.config, self.serving, setup=setup, seed=seed, run_id=self.run_id, post=outbox.post,
+                sid, self.config, self.serving, study=self.study.design, setup=setup, seed=seed, run_id=self.run_id,
+                post=outbox.post,
                 on_trial=lambda s, row: self._trial_done(s, row, outbox), record=lambda r: self._record(r, outbox),
             )  # fmt: skip
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from telecam.lab.plan import make_plan
 from telecam.lab.questionnaires import CONTROL, TLX
-from telecam.station.study_pages import state_message
-from telecam.station.study_protocol import MAX_TEXT
+from telecam.lab.web.pages import state_message
+from telecam.lab.web.requests import MAX_TEXT
 
 
 def states(design: str, participant: str = "P01", **kw: object) -> list[dict]:

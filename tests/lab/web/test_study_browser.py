@@ -21,6 +21,8 @@ from telecam.cli import main
 from telecam.geometry import Viewpoint
 from telecam.lab.questionnaires import CONTROL, TLX
 from telecam.lab.store import StudyStore
+from telecam.lab.web.config import StudyConfig
+from telecam.lab.web.routes import StudyExtension
 from telecam.station.bench import CHROMIUM
 from telecam.station.config import StationConfig
 from telecam.station.server import ThreadedServer
@@ -47,9 +49,10 @@ ERRORS: list[str] = []
 def server(tmp_path_factory) -> Iterator[ThreadedServer]:
     tmp = tmp_path_factory.mktemp("study-browser")
     config = StationConfig(port=0, token=TOKEN, db=tmp / "station.db", width=320, height=180, train=False,
-                           study="study1", study_trials=1, study_conditions=CONDITIONS, session_ttl_s=60.0)  # fmt: skip
-    station = Station(config, FixedPredictor([(Viewpoint.from_degrees(40.0, 70.0), 0.9)]), 0)
-    with ThreadedServer(station) as srv:
+                           session_ttl_s=60.0)  # fmt: skip
+    study = StudyConfig("study1", trials=1, conditions=CONDITIONS)
+    station = Station(config, FixedPredictor([(Viewpoint.from_degrees(40.0, 70.0), 0.9)]), 0, fixed_model=True)
+    with ThreadedServer(station, extensions=[StudyExtension(study, station)]) as srv:
         yield srv
 
 

@@ -14,7 +14,7 @@ from typing import Any
 from telecam.camera.settings import MODE_NAMES as NAMES
 from telecam.lab.plan import Step, StudyPlan
 from telecam.lab.questionnaires import DEMOGRAPHICS, LIKERT_MAX, LIKERT_MIN, condition_questionnaires
-from telecam.station.study_protocol import MAX_TEXT
+from telecam.lab.web.requests import MAX_TEXT
 from telecam.study.design import masks_flights
 
 __all__ = ["GRIPPER_KEYS", "MODE_KEYS", "TASK_TEXT", "state_message"]

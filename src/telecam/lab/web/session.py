@@ -75,8 +75,9 @@ OnTrial = Callable[[TrialSetup, dict[str, Any]], None]
 
 
 class StudySession(Session):
-    """One participant's session: see the module docstring. ``setup``: the step it starts with;
-    the other arguments are :class:`~telecam.station.session.Session`'s."""
+    """One participant's session: see the module docstring. ``study``: the design (named in the
+    records' ``meta``); ``setup``: the step it starts with; the other arguments are
+    :class:`~telecam.station.session.Session`'s."""
 
     def __init__(
         self,
@@ -84,6 +85,7 @@ class StudySession(Session):
         config: StationConfig,
         serving: ServingModel,
         *,
+        study: str | None = None,
         setup: TrialSetup,
         on_trial: OnTrial,
         record: Callable[[ControlSequence], None],
@@ -94,6 +96,7 @@ class StudySession(Session):
     ) -> None:
         super().__init__(sid, config, serving, record=record, post=post, run_id=run_id, seed=seed, clock=clock)
         self.setup = setup
+        self.study = study
         self.task, self.mode = setup.spec.task, setup.mode
         self._on_trial = on_trial
         self._setup_lock = threading.Lock()
@@ -155,7 +158,7 @@ class StudySession(Session):
 
     def _record_meta(self) -> dict[str, Any]:
         s = self.setup
-        study = {"study": self.config.study} if self.config.study is not None else {}
+        study = {"study": self.study} if self.study is not None else {}
         return {**study, "participant": s.participant, "study_step": s.step, "study_kind": s.kind}
 
     def _lay_out(self, wp: Workplace) -> None:
