@@ -14,6 +14,11 @@ while the gripper is stationary. ``toggle`` is the final action (close to pick, 
 place); each one ends an attempt, which becomes a telecam-sequence v1 record. An attempt the
 operator never finished is never recorded. Held inputs the page stops confirming for
 :data:`HOLD_TIMEOUT_S` are released (a dead man's switch).
+
+How the trials go (which task and mode, what a new trial may switch, the lay-out, the camera
+settings, what a record's ``meta`` adds, what follows a final action) is the session's
+:class:`~telecam.station.rules.TrialRules`: the station's :class:`~telecam.station.rules.FreePlay`
+unless given; :meth:`Session.assign` hands it others (a study's next step).
 """
 
 from __future__ import annotations
@@ -28,17 +33,20 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from telecam.camera.settings import MODES, ModeConfig
+from telecam.camera.log import CameraSummary
+from telecam.camera.settings import MODES
 from telecam.data.record import ControlSequence
 from telecam.errors import TelecamError, UnknownChoiceError
+from telecam.geometry.spherical import Viewpoint
 from telecam.lifecycle.serving import ServingModel, VersionedPredictor
 from telecam.sim import GripperCommand, Workplace
 from telecam.sim.constants import TIMESTEP_S
 from telecam.sim.tasks import TASKS
-from telecam.station.camera_link import CameraLink, alternatives_settings
+from telecam.station.camera_link import CameraLink
 from telecam.station.config import StationConfig
 from telecam.station.protocol import Control, Message, NextView, Request, Reset, Toggle
 from telecam.station.reports import attempt_meta, outcome_message, status_message
+from telecam.station.rules import FreePlay, TrialRules
 
 __all__ = ["HOLD_TIMEOUT_S", "Session"]
 
@@ -63,6 +71,7 @@ class Session:
 
     ``record``: called with each finished attempt's record (the station commits it).
     ``post``: sends a JSON-ready message to the page (``key`` for replaceable ones).
+    ``rules``: how the trials go (``None``: :class:`~telecam.station.rules.FreePlay`).
     """
 
     def __init__(
@@ -76,6 +85,7 @@ class Session:
         run_id: str = "local",
         seed: int = 0,
         clock: Callable[[], float] = time.monotonic,
+        rules: TrialRules | None = None,
     ) -> None:
         self.id = sid
         self.config = config
@@ -89,8 +99,10 @@ class Session:
         self._lock = threading.Lock()
         self._inbox: deque[Message] = deque(maxlen=INBOX_LIMIT)
         self._release = False
-        self.task = config.task
-        self.mode = config.mode
+        self.rules: TrialRules = rules if rules is not None else FreePlay(config)
+        self._pending: TrialRules | None = None
+        self.task = self.rules.task or config.task
+        self.mode = self.rules.mode or config.mode
         self.wp: Workplace | None = None
         self.camera: CameraLink | None = None
         self._held = Control(0)
@@ -112,6 +124,24 @@ class Session:
         """Queue a validated message for the next step."""
         with self._lock:
             self._inbox.append(message)
+
+    def assign(self, rules: TrialRules) -> None:
+        """Run ``rules`` from the next step on: a new trial starts (also when they are the same),
+        with a new workplace or camera only where their task or mode differ."""
+        with self._lock:
+            self._pending = rules
+
+    @property
+    def assigned(self) -> TrialRules:
+        """The rules the session runs, or runs from its next step on (after :meth:`assign`)."""
+        with self._lock:
+            return self._pending if self._pending is not None else self.rules
+
+    @property
+    def alternatives(self) -> int:
+        """How many alternative views a request offers under the assigned rules' camera settings."""
+        rules = self.assigned
+        return rules.camera_settings(rules.mode or self.mode).alternatives
 
     def release(self) -> None:
         """The page went away: drop its queued messages and release every held input (next step);
@@ -138,6 +168,10 @@ class Session:
             raise TelecamError(f"session {self.id[:8]}: not open")
         return self.camera
 
+    def camera_summary(self) -> CameraSummary:
+        """The camera mode's log of the current trial, summed up (r_Auto, MPaI)."""
+        return self.link.controller.log.summary()
+
     @property
     def flying(self) -> bool:
         return self.wp is not None and self.camera is not None and self.camera.flying(self.wp.time)
@@ -149,6 +183,11 @@ class Session:
 
     def open(self) -> None:
         """Build the workplace and the camera mode, and start the first trial."""
+        with self._lock:
+            pending, self._pending = self._pending, None
+        if pending is not None:
+            self.rules = pending
+            self.task, self.mode = pending.task or self.task, pending.mode or self.mode
         self.wp = Workplace(self.task, width=self.config.width, height=self.config.height)
         self._new_camera()
         self._start_trial()
@@ -164,6 +203,10 @@ class Session:
             messages = list(self._inbox)
             self._inbox.clear()
             release, self._release = self._release, False
+            pending, self._pending = self._pending, None
+        if pending is not None:
+            self.rules = pending
+            self._reset(pending.task, pending.mode)  # a new workplace or camera only where they change
         if release:
             self._held, self.applied_seq, self._held_at = Control(0), 0, self._clock()
         for message in messages:
@@ -223,7 +266,7 @@ class Session:
                 raise TelecamError(f"next view: the {self.mode!r} camera mode offers no alternative views")
             self._next = True
         elif isinstance(message, Reset):
-            self._reset(message.task, message.mode)
+            self._reset(*self.rules.page_reset(self, message.task, message.mode))
 
     def _reset(self, task: str | None, mode: str | None) -> None:
         if task is not None and task not in TASKS:
@@ -241,41 +284,28 @@ class Session:
 
     def _new_camera(self) -> None:
         self.camera = CameraLink(self.mode, predictor=self.predictor, rng=self._rng, post=self._post,
-                                 reject=self.reject, settings=self._camera_settings())  # fmt: skip
-
-    def _camera_settings(self) -> ModeConfig:
-        """The camera modes' settings: the station's alternative views (a study session: its own)."""
-        return alternatives_settings(self.config.alternatives)
-
-    def _record_meta(self) -> dict[str, Any]:
-        """Fields added to every record's ``meta`` (:func:`~telecam.station.reports.attempt_meta`): none
-        here; a study session's name the participant and the step."""
-        return {}
-
-    def _lay_out(self, wp: Workplace) -> None:
-        """Reset ``wp`` for a new trial: the task's fixed state, or a random layout (``randomize``);
-        a study session lays out its trial's own (:mod:`telecam.lab.web.session`)."""
-        seed = int(self._rng.integers(2**31)) if self.config.randomize else None
-        wp.reset(seed, randomize=self.config.randomize)
+                                 reject=self.reject, settings=self.rules.camera_settings(self.mode))  # fmt: skip
 
     def _start_trial(self) -> None:
-        self._lay_out(self.workplace)
+        self.rules.lay_out(self.workplace, self._rng)
         self.link.reset()
         self._owner, self._request, self._next = None, False, False
         self._tcp, self._speed = None, 0.0
         self.trial += 1
+        self.rules.started(self)
         self._post({"type": "trial_start", "trial": self.trial, "task": self.task, "mode": self.mode}, None)
 
     def _final_action(self) -> None:
         wp = self.workplace
         if wp.done:
             raise TelecamError("final action: the trial is over; start a new trial (Enter)")
+        view = Viewpoint.from_offset(wp.camera_position - wp.target().position).degrees
         self.link.stop()
         self._owner = None
         attempt = wp.close_gripper() if wp.phase == "pick" else wp.open_gripper()
         if attempt is None:
             return
-        meta = attempt_meta(self.mode, self.id[:8], self.trial, self.link.prediction, **self._record_meta())
+        meta = attempt_meta(self.mode, self.id[:8], self.trial, self.link.prediction, **self.rules.record_meta())
         record_id = f"station-{self._run_id}-{self.id[:8]}-t{self.trial}-{attempt.action}{len(wp.attempts)}"
         try:
             record = wp.record_attempt(attempt, id=record_id, meta=meta)
@@ -287,6 +317,7 @@ class Session:
             self._record(record)
             self._post(outcome_message(attempt, wp.trial, record_id, meta.get("model_version")), None)
         self.link.forget()
+        self.rules.finished(self, attempt, view)
 
     # -- control -------------------------------------------------------------------------------------
     def _release_stale(self) -> None:

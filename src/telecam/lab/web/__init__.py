@@ -3,7 +3,7 @@ of the station (:mod:`telecam.station.extensions`) that serves ``/study``.
 
 - :mod:`~telecam.lab.web.config`: the study's settings (:class:`StudyConfig`);
 - :mod:`~telecam.lab.web.desk`: where each participant is in their plan (:class:`StudyDesk`);
-- :mod:`~telecam.lab.web.session`: a participant's trial run in a station session;
+- :mod:`~telecam.lab.web.trial`: a participant's trial run in a station session;
 - :mod:`~telecam.lab.web.requests`: the page's requests, validated; :mod:`~telecam.lab.web.pages`:
   what the page is told;
 - :mod:`~telecam.lab.web.routes`: the HTTP and websocket routes (:class:`StudyExtension`), and

@@ -6,7 +6,7 @@ The :class:`StudyDesk` is the source of truth of where each participant is: thei
 renders :meth:`StudyDesk.state`. The page finishes the steps it can (an intro, a tutorial, a
 break, a questionnaire, the demographics, the ranking: :meth:`StudyDesk.submit`, the answers
 validated and stored before the step completes); a trial finishes in the simulation: its
-participant's :class:`~telecam.lab.web.session.StudySession` reports the measures at the
+participant's session, run by the step's :class:`~telecam.lab.web.trial.StudyTrial`, reports the measures at the
 final action that ends it, and the desk stores them and completes the step.
 
 Each participant has one session, kept while the page comes and goes; every (re)connection to a
@@ -21,7 +21,7 @@ import logging
 import threading
 from collections.abc import Callable
 from functools import partial
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 
@@ -33,9 +33,10 @@ from telecam.lab.store import StudyStore
 from telecam.lab.web.config import StudyConfig, check_station
 from telecam.lab.web.pages import state_message
 from telecam.lab.web.requests import Submit
-from telecam.lab.web.session import SETUP_KINDS, StudySession, TrialSetup
+from telecam.lab.web.trial import SETUP_KINDS, StudyTrial, TrialSetup, study_trial
 from telecam.station.config import StationConfig
 from telecam.station.service import Station
+from telecam.station.session import Session
 from telecam.station.sessions import SessionHandle, SessionRegistry, new_handle
 from telecam.station.streaming import Outbox
 from telecam.study.design import TrialSpec, make_design
@@ -182,13 +183,14 @@ class StudyDesk:
             handle, resumed = self.registry.open(self._sids.get(participant), partial(self._new_handle, setup))
             self._sids[participant] = handle.id
         if resumed:
-            _study_session(handle).assign(setup)
+            session = handle.session
+            session.assign(StudyTrial(setup, study_trial(session).on_trial, self.study.design))
         return handle, resumed
 
     def hello(self, handle: SessionHandle) -> dict[str, Any]:
         """What the study adds to (and changes in) the session's ``hello``: the step it runs."""
-        session = _study_session(handle)
-        s = session.assigned
+        session = handle.session
+        s = study_trial(session).setup
         task = s.spec.task
         study = {"participant": s.participant, "step": s.step, "kind": s.kind, "mode": s.mode, "task": task}
         return {"study": study, "task": task, "mode": s.mode, "alternatives": session.alternatives}
@@ -198,12 +200,10 @@ class StudyDesk:
         self._sessions_made += 1
         number = self.store.plan(setup.participant).number
 
-        def build(outbox: Outbox, seed: int) -> StudySession:
-            return StudySession(
-                sid, self.config, self.serving, study=self.study.design, setup=setup, seed=seed, run_id=self.run_id,
-                post=outbox.post,
-                on_trial=lambda s, row: self._trial_done(s, row, outbox), record=lambda r: self._record(r, outbox),
-            )  # fmt: skip
+        def build(outbox: Outbox, seed: int) -> Session:
+            rules = StudyTrial(setup, lambda s, row: self._trial_done(s, row, outbox), self.study.design)
+            return Session(sid, self.config, self.serving, rules=rules, seed=seed, run_id=self.run_id,
+                           post=outbox.post, record=lambda r: self._record(r, outbox))  # fmt: skip
 
         return new_handle(self.config, build, number, self._sessions_made)
 
@@ -223,11 +223,6 @@ class StudyDesk:
             return
         log.info("study: %s finished trial step %d (%s, %s)", p, setup.step, setup.mode, setup.spec.task)
         outbox.post({"type": "study", "completed": setup.step, "measures": _shown(measures), **state}, None)
-
-
-def _study_session(handle: SessionHandle) -> StudySession:
-    """The session of a handle of the desk's registry: a :class:`StudySession` (:meth:`StudyDesk._new_handle`)."""
-    return cast(StudySession, handle.session)
 
 
 def _shown(measures: dict[str, Any]) -> dict[str, Any]:

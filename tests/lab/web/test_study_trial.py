@@ -1,4 +1,4 @@
-"""The study session without a server: the step's trial set up, no switching, the measures at the end."""
+"""A session under a study step's rules, no server: the step's trial set up, no switching, the measures at the end."""
 
 from __future__ import annotations
 
@@ -10,8 +10,9 @@ import pytest
 
 from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.geometry import Viewpoint, angle_between
-from telecam.lab.web.session import StudySession, TrialSetup
+from telecam.lab.web.trial import StudyTrial, TrialSetup
 from telecam.station.protocol import CameraInput, Control, GripperInput, Request, Reset, Toggle
+from telecam.station.session import Session
 from telecam.study.design import TrialSpec
 from tests.station.station_helpers import FakeClock, FixedPredictor, Harness
 
@@ -30,7 +31,8 @@ def setup(kind: str = "trial", mode: str = "manual", task: str = "top-place", **
 
 
 class StudyHarness(Harness):
-    """A :class:`StudySession` stepped by hand (on a fake clock), its finished trials and messages collected."""
+    """A session under :class:`StudyTrial` rules stepped by hand (on a fake clock), its finished trials
+    and messages collected."""
 
     def __init__(self, first: TrialSetup) -> None:
         self.first = first
@@ -38,19 +40,25 @@ class StudyHarness(Harness):
         self.seq = 0
         super().__init__(predictor=FixedPredictor(VIEWS), clock=FakeClock(), train=False)
 
-    def make_session(self, clock: Callable[[], float]) -> StudySession:
-        return StudySession("S" * 22, self.config, self.serving, study="study1", setup=self.first, clock=clock,
-                            on_trial=lambda s, row: self.trials.append((s, row)), record=self.records.append,
-                            post=self.post)  # fmt: skip
+    def make_session(self, clock: Callable[[], float]) -> Session:
+        return Session("S" * 22, self.config, self.serving, rules=self.rules_of(self.first), clock=clock,
+                       record=self.records.append, post=self.post)  # fmt: skip
+
+    def rules_of(self, setup: TrialSetup) -> StudyTrial:
+        return StudyTrial(setup, lambda s, row: self.trials.append((s, row)), "study1")
+
+    def assign(self, setup: TrialSetup) -> None:
+        self.session.assign(self.rules_of(setup))
 
     def __enter__(self) -> StudyHarness:
         self.session.open()
         return self
 
     @property
-    def study(self) -> StudySession:
-        assert isinstance(self.session, StudySession)
-        return self.session
+    def setup(self) -> TrialSetup:
+        rules = self.session.rules
+        assert isinstance(rules, StudyTrial)
+        return rules.setup
 
     def send(self, make: Any, *args: Any) -> None:
         self.seq += 1
@@ -83,14 +91,14 @@ def test_an_assigned_step_restarts_with_its_own_task_and_mode() -> None:
     with StudyHarness(setup("tutorial", mode="manual", task="top-place", step=1)) as h:
         h.run(0.3)
         assert h.session.workplace.time > 0.25
-        h.study.assign(setup("trial", mode="auto", task="side-place", step=2, view=Viewpoint.from_degrees(50, 10)))
+        h.assign(setup("trial", mode="auto", task="side-place", step=2, view=Viewpoint.from_degrees(50, 10)))
         h.run(1 / 30)
-        s = h.study
-        assert (s.task, s.mode, s.setup.step, s.workplace.task) == ("side-place", "auto", 2, "side-place")
+        s = h.session
+        assert (s.task, s.mode, h.setup.step, s.workplace.task) == ("side-place", "auto", 2, "side-place")
         assert s.workplace.time < 0.05 and s.trial == 2  # a fresh trial
         h.run(0.2)
         assert s.workplace.time > 0.15
-        h.study.assign(s.setup)  # the same step again (a reconnection): the trial restarts
+        h.assign(h.setup)  # the same step again (a reconnection): the trial restarts
         h.run(1 / 30)
         assert s.workplace.time < 0.05 and s.trial == 3
 
