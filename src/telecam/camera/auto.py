@@ -57,6 +57,10 @@ class AutoCamera(FlightController):
         """Which of :attr:`alternatives` the camera flies (or flew) to."""
         return self._index
 
+    @property
+    def offers_alternatives(self) -> bool:
+        return self.config.alternatives > 0
+
     def reset(self) -> None:
         super().reset()
         self._candidates, self._ranked, self._index, self._pending = [], [], 0, None

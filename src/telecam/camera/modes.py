@@ -49,9 +49,19 @@ def manual_step(view: Viewpoint, trackpad: ArrayLike, speed: float, dt: float, r
 
 
 class CameraController(ABC):
-    """One camera mode. ``update(ctx, dt)`` per tick; ``reset()`` before a new trial."""
+    """One camera mode. ``update(ctx, dt)`` per tick; ``reset()`` before a new trial. What the mode
+    does is said by :attr:`takes_requests`, :attr:`follows_gripper`, :attr:`offers_alternatives`
+    and :meth:`flying` (callers test these, never the mode's name).
+
+    >>> [(m.name, m.takes_requests, m.follows_gripper) for m in (ManualCamera, DynamicCamera, RandomCamera)]
+    [('manual', False, False), ('dynamic', False, True), ('random', True, False)]
+    """
 
     name: ClassVar[str]
+    takes_requests: ClassVar[bool] = False
+    """Whether the operator may ask this mode for a view (a request plans a flight)."""
+    follows_gripper: ClassVar[bool] = False
+    """Whether the camera looks at the gripper and moves with it at once (not at the target)."""
 
     def __init__(self, planner: PathPlanner | None = None, config: ModeConfig | None = None) -> None:
         self.planner = planner if planner is not None else PathPlanner()
@@ -66,6 +76,15 @@ class CameraController(ABC):
     @property
     def region(self) -> FeasibleRegion:
         return self.planner.region
+
+    @property
+    def offers_alternatives(self) -> bool:
+        """Whether a request offers alternative views to step through."""
+        return False
+
+    def flying(self, t: float) -> bool:
+        """Whether a flight is under way at time ``t`` (seconds)."""
+        return False
 
     def update(self, ctx: CameraContext, dt: float) -> CameraTick:
         """The camera at ``ctx.time + dt`` given the tick's inputs; the tick is logged."""
@@ -115,6 +134,7 @@ class DynamicCamera(CameraController):
     """
 
     name = "dynamic"
+    follows_gripper = True
 
     def __init__(
         self, rng: np.random.Generator, planner: PathPlanner | None = None, config: ModeConfig | None = None
@@ -148,6 +168,8 @@ class DynamicCamera(CameraController):
 
 class FlightController(CameraController):
     """A mode whose camera flies planned paths to chosen views (random, auto, assist)."""
+
+    takes_requests = True
 
     def __init__(self, planner: PathPlanner | None = None, config: ModeConfig | None = None) -> None:
         super().__init__(planner, config)

@@ -1,12 +1,11 @@
-"""One camera mode driving the simulated camera: the bridge from :mod:`telecam.camera` to the workplace.
+"""A session's camera mode: its controller stepping the workplace, and what happened told to the page.
 
-Each tick, :meth:`CameraLink.tick` builds the :class:`~telecam.camera.CameraContext` from the
-workplace (the view about the current target, the target and gripper positions, whether the
-gripper is stationary, the trackpad, a view request with the manipulation state of that
-moment), asks the controller for the camera at the end of the tick and places the workplace's
-camera there (``dynamic`` looks at the gripper instead of the target). What happened goes to
-the page: a ``prediction`` message for every flight the mode planned (with the model version
-that served it), ``camera`` messages for the other events.
+Each step, :meth:`CameraLink.step` hands the workplace and the session's inputs (the gripper's
+command, the trackpad, a view request, whether the gripper is stationary) to the one
+workplace-camera bridge, :class:`~telecam.camera.driver.CameraDriver`, which ticks the
+controller and moves the simulation's clock. What happened goes to the page: a ``prediction``
+message for every flight the mode planned (with the model version that served it), ``camera``
+messages for the other events.
 
 The mode's settings come as one :class:`~telecam.camera.ModeConfig` (the settings of every mode);
 the link hands the mode the fields it takes (:data:`~telecam.camera.settings.MODE_SETTINGS`), so
@@ -24,16 +23,16 @@ from numpy.typing import NDArray
 from telecam.camera import (
     MODE_SETTINGS,
     AutoCamera,
-    CameraContext,
     CameraController,
     CameraTick,
     FlightController,
     ModeConfig,
     make_controller,
 )
+from telecam.camera.driver import CameraDriver
 from telecam.geometry.spherical import Viewpoint
 from telecam.lifecycle.serving import VersionedPredictor
-from telecam.sim import Workplace
+from telecam.sim import GripperCommand, Workplace
 
 __all__ = ["CameraLink", "alternatives_settings"]
 
@@ -73,36 +72,42 @@ class CameraLink:
         self.controller: CameraController = make_controller(mode, predictor=predictor, rng=rng, **fields)
         self.mode = mode
         self.predictor = predictor
+        self.driver = CameraDriver(self.controller)
         self._post = post
         self._reject = reject
-        self.masked = False
-        """Whether the last tick's frame is to be shown black (Study 1's masking)."""
         self.prediction: dict[str, Any] | None = None
         """The last ``prediction`` message of the current attempt (``None`` after :meth:`forget`)."""
 
     @property
     def takes_requests(self) -> bool:
-        return self.mode not in ("manual", "dynamic")
+        return self.controller.takes_requests
+
+    @property
+    def follows_gripper(self) -> bool:
+        return self.controller.follows_gripper
 
     @property
     def offers_alternatives(self) -> bool:
-        return isinstance(self.controller, AutoCamera) and self.controller.config.alternatives > 0
+        return self.controller.offers_alternatives
+
+    @property
+    def masked(self) -> bool:
+        """Whether the last step's frame is to be shown black (Study 1's masking)."""
+        return self.driver.masked
 
     def flying(self, time: float) -> bool:
-        c = self.controller
-        return isinstance(c, FlightController) and c.flying(time)
+        return self.controller.flying(time)
 
     def reset(self) -> None:
         """A new trial: forget the log and any flight."""
-        self.controller.reset()
-        self.masked = False
+        self.driver.reset()
         self.prediction = None
 
     def stop(self) -> None:
         """End any flight where the camera is now (the gripper takes over, or a final action)."""
         if isinstance(self.controller, FlightController):
             self.controller.stop()
-        self.masked = False
+        self.driver.masked = False
 
     def forget(self) -> None:
         """The attempt ended: its prediction is no longer the current one."""
@@ -110,53 +115,35 @@ class CameraLink:
 
     def view(self, wp: Workplace) -> Viewpoint:
         """The camera's view about the current target (``dynamic`` looks elsewhere)."""
-        if self.mode != "dynamic":
-            return wp.camera_view
-        offset = wp.camera_position - wp.target().position
-        return Viewpoint.from_offset(offset) if float(np.linalg.norm(offset)) > 1e-9 else wp.camera_view
+        return self.driver.view(wp)
 
-    def tick(
+    def idle(self, wp: Workplace, dt: float) -> None:
+        """Let ``dt`` seconds pass; the camera mode is not asked."""
+        self.driver.idle(wp, dt)
+
+    def step(
         self,
         wp: Workplace,
-        t0: float,
         dt: float,
         *,
+        gripper: GripperCommand | None = None,
+        holding: bool = False,
         manual: NDArray[np.float64] | None = None,
         request: bool = False,
         stationary: bool = True,
-        follow: bool = False,
         next_view: bool = False,
     ) -> None:
-        """One controller tick from simulated time ``t0`` for ``dt`` seconds.
-
-        ``manual``: the trackpad ``(right, up)`` or ``None``. ``request``: a view request now.
-        ``follow``: the gripper already moved through this tick (``dynamic`` catches up at once,
-        the simulation is not advanced again). ``next_view``: after the tick, fly to the next
-        alternative view.
-        """
-        state = wp.request_view() if request else None
-        ctx = CameraContext(t0, self.view(wp), wp.target().position, wp.gripper().position, stationary and not follow,
-                            manual, request, state)  # fmt: skip
-        tick = self.controller.update(ctx, dt)
-        self._apply(wp, tick, 0.0 if follow else dt)
+        """One step of ``dt`` seconds (:meth:`telecam.camera.driver.CameraDriver.step`: the
+        gripper's, ``gripper`` or ``holding``, or the camera's), what happened told to the page.
+        ``next_view``: after the step, fly to the next alternative view."""
+        tick = self.driver.step(wp, dt, gripper=gripper, holding=holding, manual=manual, request=request,
+                                stationary=stationary)  # fmt: skip
         self._report(tick)
         if next_view and isinstance(self.controller, AutoCamera):
             if self.controller.next_alternative() is None:
                 self._reject("next view: no other alternative for this request")
             else:
                 self._prediction(self.controller, "alternative")
-
-    def _apply(self, wp: Workplace, tick: CameraTick, dt: float) -> None:
-        self.masked = tick.masked
-        if tick.source is None:
-            if dt > 0:
-                wp.wait(dt)
-            return
-        if self.mode == "dynamic":
-            view = Viewpoint.from_offset(tick.position - tick.look_at)
-            wp.set_camera(view, look_at=tick.look_at, dt=dt, source=tick.source)
-        else:
-            wp.set_camera(tick.view, dt=dt, source=tick.source)
 
     def _report(self, tick: CameraTick) -> None:
         if tick.event is None:

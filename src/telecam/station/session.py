@@ -344,35 +344,30 @@ class Session:
                 self._owner = "camera"
 
     def _advance(self, dt: float) -> None:
+        """One step of ``dt`` seconds through the camera link (the one place the clock moves): the
+        gripper's while it has control (the camera mode's log sees it move, which separates one
+        camera movement from the next: MPaI), else the camera's while it is busy, else an idle one."""
         wp = self.workplace
+        request, self._request = self._request, False
+        next_view, self._next = self._next, False
         if self._owner == "gripper":
             g = self._held.gripper
-            t0 = wp.time
+            command = None
             if g.moving:
                 velocity = np.asarray(g.move) * self.config.gripper_speed
-                wp.move_gripper(GripperCommand(velocity, g.yaw * self.config.yaw_rate, dt))
-            else:
-                wp.wait(dt)
-            # Dyna-Cam follows the gripper; the other modes' camera stays, but the controller's log sees
-            # the gripper move, which separates one camera movement from the next (MPaI)
-            self._camera_tick(t0, dt, follow=True)
+                command = GripperCommand(velocity, g.yaw * self.config.yaw_rate, dt)
+            self.link.step(wp, dt, gripper=command, holding=True, next_view=next_view)  # no request: refused
             return
-        busy = self._owner == "camera" or self._request or self._next or self.flying or self.mode == "dynamic"
-        if busy:
-            self._camera_tick(wp.time, dt)
-        else:
-            wp.wait(dt)
+        busy = self._owner == "camera" or request or next_view or self.flying or self.link.follows_gripper
+        if not busy:
+            self.link.idle(wp, dt)
+            return
+        c = self._held.camera
+        manual = np.asarray(c.dir) if self._owner == "camera" and c.pushed else None
+        self.link.step(wp, dt, manual=manual, request=request, stationary=self._stationary(), next_view=next_view)
 
     def _stationary(self) -> bool:
         return self._owner != "gripper" and self._speed < STATIONARY_SPEED
-
-    def _camera_tick(self, t0: float, dt: float, *, follow: bool = False) -> None:
-        request, self._request = self._request, False
-        next_view, self._next = self._next, False
-        c = self._held.camera
-        manual = np.asarray(c.dir) if self._owner == "camera" and c.pushed else None
-        self.link.tick(self.workplace, t0, dt, manual=manual, request=request, stationary=self._stationary(),
-                       follow=follow, next_view=next_view)  # fmt: skip
 
     def _measure_speed(self, dt: float) -> None:
         tcp = self.workplace.gripper().position

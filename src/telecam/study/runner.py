@@ -2,10 +2,10 @@
 
 Every :data:`~telecam.study.participant.DECISION_DT` seconds the runner shows the participant
 the :class:`~telecam.study.participant.Scene` (geometry read from the workplace; nothing is
-rendered), and applies its :class:`~telecam.study.participant.Action` through the same calls a
-person's input takes: gripper commands in the viewing frame (``Workplace.move_gripper``), the
-camera mode's ``update`` with the trackpad or a view request, ``Workplace.set_camera`` with the
-tick's view, and the final actions ``close_gripper`` / ``open_gripper``. The physics runs at its
+rendered), and applies its :class:`~telecam.study.participant.Action` through the station's own
+workplace-camera bridge (:class:`~telecam.camera.driver.CameraDriver`): gripper commands in the
+viewing frame, the camera mode's tick with the trackpad or a view request, and the final actions
+``close_gripper`` / ``open_gripper``. The physics runs at its
 own 2 ms step in between. A trial ends with the last final action (or after ``max_trial_s``).
 """
 
@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from telecam.camera.context import CameraContext
+from telecam.camera.driver import CameraDriver
 from telecam.camera.factory import make_controller
 from telecam.camera.modes import CameraController, FlightController
 from telecam.data.record import ControlSequence, Gripper, Target
@@ -24,6 +24,7 @@ from telecam.errors import ConfigError
 from telecam.geometry.rotations import quat_to_yaw
 from telecam.geometry.spherical import Viewpoint
 from telecam.model.api import Predictor
+from telecam.sim.commands import GripperCommand
 from telecam.sim.scripted import RELEASE_GAP
 from telecam.sim.workplace import Workplace
 from telecam.study.design import TrialSpec, masks_flights
@@ -130,14 +131,12 @@ def run_trial(
     """Run one trial of ``spec`` in ``mode``; the row of measures (``meta`` added to it) and, with
     ``collect``, the attempts as telecam-sequence records (through the workplace's recorder)."""
     lay_out(wp, spec)
-    camera.reset()
-    dynamic = mode == "dynamic"
-    look_at: np.ndarray | None = None  # the target, except in dynamic (the gripper, once it ticked)
-    masked = False
-    participant.begin_trial(mode, scene_of(wp, camera, look_at, masked)[0], rng)
+    driver = CameraDriver(camera)
+    driver.reset()
+    participant.begin_trial(mode, scene_of(wp, camera, driver.look_at, driver.masked)[0], rng)
     finals: dict[str, tuple[float, tuple[float, float]]] = {}
     while not wp.done and wp.time < max_trial_s:
-        scene, target, gripper = scene_of(wp, camera, look_at, masked)
+        scene, target, _ = scene_of(wp, camera, driver.look_at, driver.masked)
         act = participant.step(scene)
         if act.kind == "final":
             view = Viewpoint.from_offset(scene.camera - target.position).degrees
@@ -148,9 +147,7 @@ def run_trial(
                 wp.open_gripper()
                 finals["place"] = (wp.time, view)
             continue
-        masked, look = _apply(wp, camera, act, dynamic, target.position, gripper.position)
-        if look is not None:
-            look_at = look
+        _apply(wp, driver, act)
     summary = camera.log.summary()
     row = trial_row(wp, spec, mode, finals, summary, participant.counts, timed_out=not wp.done)
     row.update(meta or {})
@@ -164,30 +161,14 @@ def run_trial(
     return TrialRun(row, records)
 
 
-def _apply(
-    wp: Workplace, camera: CameraController, act: Action, dynamic: bool, target: np.ndarray, gripper: np.ndarray
-) -> tuple[bool, np.ndarray | None]:
-    """Carry out a non-final action for one decision (``target`` and ``gripper`` positions (3,)
-    before it); whether the frame is masked after it, and where the camera now looks (``dynamic``)."""
-    t = wp.time
+def _apply(wp: Workplace, driver: CameraDriver, act: Action) -> None:
+    """Carry out a non-final action for one decision of :data:`DECISION_DT` seconds: a gripper
+    move in the viewing frame, or the camera's step (a request where the mode looks at the target)."""
     if act.kind == "move":
-        wp.move_gripper(wp.camera_frame.T @ act.velocity, act.yaw_rate, DECISION_DT)
-        moved = wp.gripper().position if dynamic else gripper
-        ctx = CameraContext(t, wp.camera_view, target, moved, gripper_stationary=False)
-        tick = camera.update(ctx, DECISION_DT)
-        if dynamic and tick.source is not None:
-            wp.set_camera(tick.view, look_at=tick.look_at, source="auto")
-        return tick.masked, tick.look_at if dynamic else None
-    request = act.kind == "request" and not dynamic
-    state = wp.request_view() if request else None
+        driver.step(
+            wp, DECISION_DT, gripper=GripperCommand(wp.camera_frame.T @ act.velocity, act.yaw_rate, DECISION_DT)
+        )
+        return
+    request = act.kind == "request" and not driver.controller.follows_gripper
     manual = act.trackpad if act.kind == "trackpad" else None
-    ctx = CameraContext(t, wp.camera_view, target, gripper, True, manual=manual, request=request, state=state)
-    tick = camera.update(ctx, DECISION_DT)
-    if tick.source is None:
-        wp.wait(DECISION_DT)
-    elif dynamic:  # Dyna-Cam follows the gripper at once: no camera time of its own
-        wp.set_camera(tick.view, look_at=tick.look_at, source="auto")
-        wp.wait(DECISION_DT)
-    else:
-        wp.set_camera(tick.view, dt=DECISION_DT, source=tick.source)
-    return tick.masked, tick.look_at if dynamic else None
+    driver.step(wp, DECISION_DT, manual=manual, request=request, stationary=True)

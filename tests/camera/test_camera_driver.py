@@ -1,0 +1,80 @@
+"""The one workplace-camera bridge: each step moves the clock once, the controllers say what they do."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+
+from telecam.camera import DynamicCamera, ManualCamera, RandomCamera, make_controller
+from telecam.camera.driver import CameraDriver
+from telecam.geometry import Viewpoint, angle_between
+from telecam.sim import GripperCommand, Workplace
+
+DT = 0.1
+
+
+@pytest.fixture
+def wp() -> Iterator[Workplace]:
+    w = Workplace("top-place", width=64, height=36)
+    w.reset()
+    yield w
+    w.close()
+
+
+def test_the_controllers_say_what_they_take() -> None:
+    rng = np.random.default_rng(0)
+    assert (ManualCamera().takes_requests, ManualCamera().follows_gripper) == (False, False)
+    assert (DynamicCamera(rng).takes_requests, DynamicCamera(rng).follows_gripper) == (False, True)
+    assert (RandomCamera(rng).takes_requests, RandomCamera(rng).follows_gripper) == (True, False)
+    assert not RandomCamera(rng).offers_alternatives and not ManualCamera().flying(0.0)
+
+
+def test_a_gripper_step_moves_the_clock_once_and_the_manual_camera_stays(wp) -> None:
+    driver = CameraDriver(make_controller("manual"))
+    t0, view = wp.time, wp.camera_view
+    tick = driver.step(wp, DT, gripper=GripperCommand([0.05, 0.0, 0.0], 0.0, DT))
+    assert wp.time == pytest.approx(t0 + DT, abs=1e-9)
+    assert tick.source is None and float(angle_between(wp.camera_view.direction, view.direction)) < 1e-9
+    assert wp.trial.camera_time == 0.0
+    (entry,) = driver.controller.log
+    assert entry.time == t0 and not entry.gripper_stationary
+
+
+def test_a_camera_step_flies_in_its_own_time_and_an_idle_one_asks_nothing(wp) -> None:
+    driver = CameraDriver(make_controller("manual"))
+    t0, view = wp.time, wp.camera_view
+    tick = driver.step(wp, DT, manual=np.array([1.0, 0.0]))
+    assert tick.source == "manual" and wp.time == pytest.approx(t0 + DT, abs=1e-9)
+    assert wp.trial.camera_time == pytest.approx(DT, abs=1e-9)
+    assert float(angle_between(wp.camera_view.direction, view.direction)) > 1e-3
+    driver.idle(wp, DT)
+    assert wp.time == pytest.approx(t0 + 2 * DT, abs=1e-9) and len(driver.controller.log) == 1
+
+
+def test_dynamic_follows_the_gripper_at_once_with_no_camera_time(wp) -> None:
+    angle = Viewpoint.from_degrees(50.0, 20.0)
+    driver = CameraDriver(make_controller("dynamic", rng=0, dynamic_view=angle))
+    assert driver.look_at is None
+    driver.step(wp, DT, holding=True)
+    assert np.allclose(driver.look_at, wp.gripper().position)
+    before = wp.gripper().position
+    driver.step(wp, DT, gripper=GripperCommand([0.05, 0.0, 0.0], 0.0, DT))
+    moved = wp.gripper().position
+    assert float(np.linalg.norm(moved - before)) > 1e-3 and np.allclose(driver.look_at, moved)
+    assert np.allclose(wp.camera_position, angle.position(moved), atol=1e-6)
+    assert wp.trial.camera_time == 0.0
+    driver.reset()
+    assert driver.look_at is None and len(driver.controller.log) == 0
+
+
+def test_a_masked_flight_blacks_the_frame_until_it_arrives(wp) -> None:
+    driver = CameraDriver(make_controller("random", rng=3, mask_during_move=True))
+    driver.step(wp, DT, request=True)
+    assert driver.masked and driver.controller.flying(wp.time)
+    for _ in range(100):
+        if not driver.controller.flying(wp.time):
+            break
+        driver.step(wp, DT)
+    assert not driver.masked
