@@ -1,8 +1,9 @@
 """The websocket protocol between the page and the station, and its validation.
 
 **Page -> station**: text messages, one JSON object each (at most :data:`MAX_MESSAGE_BYTES`),
-``"type"`` one of :data:`MESSAGE_TYPES`; every field is checked for type, range and
-finiteness, unknown fields are refused. A message that fails is dropped with a logged
+``"type"`` one of :data:`MESSAGE_TYPES`; each type is a typed model (pydantic dataclasses, a
+union on ``type``): every field is checked for type, range and finiteness, unknown fields are
+refused, and the first problem is said in one line that names the field. A message that fails is dropped with a logged
 reason (:class:`ProtocolError`); it never reaches the simulation.
 
 - ``control``: the held inputs, sent on every change (and repeated while anything is held):
@@ -25,11 +26,14 @@ with the last one it applied, which is how the input-to-frame delay is measured.
 
 from __future__ import annotations
 
+import dataclasses
 import json
-import math
 import struct
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import field
+from typing import Annotated, Any, Literal
+
+from pydantic import ConfigDict, Field, Strict, TypeAdapter, ValidationError
+from pydantic.dataclasses import dataclass
 
 from telecam.errors import CommandError
 
@@ -72,33 +76,6 @@ def show_value(value: Any) -> str:
     return text if len(text) <= 40 else text[:37] + "..."
 
 
-def _seq(value: Any, what: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= MAX_SEQ:
-        raise ProtocolError(f"{what}: expected an integer in [0, {MAX_SEQ}], got {show_value(value)}")
-    return value
-
-
-def _flag(value: Any, what: str) -> bool:
-    if not isinstance(value, bool):
-        raise ProtocolError(f"{what}: expected true or false, got {show_value(value)}")
-    return value
-
-
-def _unit(value: Any, what: str) -> float:
-    """A finite number in ``[-1, 1]``."""
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise ProtocolError(f"{what}: expected a finite number in [-1, 1], got {show_value(value)}")
-    if not -1.0 <= value <= 1.0:
-        raise ProtocolError(f"{what}: must be in [-1, 1], got {value!r}")
-    return float(value)
-
-
-def _units(value: Any, n: int, what: str) -> tuple[float, ...]:
-    if not isinstance(value, list | tuple) or len(value) != n:
-        raise ProtocolError(f"{what}: expected a list of {n} numbers in [-1, 1], got {show_value(value)}")
-    return tuple(_unit(v, f"{what}[{i}]") for i, v in enumerate(value))
-
-
 def check_fields(obj: Any, what: str, allowed: tuple[str, ...], required: tuple[str, ...] = ()) -> dict[str, Any]:
     """``obj`` if it is a JSON object with only ``allowed`` fields and every ``required`` one; a
     :class:`ProtocolError` that names ``what`` and the field otherwise."""
@@ -113,18 +90,23 @@ def check_fields(obj: Any, what: str, allowed: tuple[str, ...], required: tuple[
     return obj
 
 
-@dataclass(frozen=True)
+Seq = Annotated[int, Strict(), Field(ge=0, le=MAX_SEQ)]
+"""An input sequence number or a frame number on the wire (an integer, never a boolean)."""
+Unit = Annotated[float, Strict(), Field(ge=-1.0, le=1.0, allow_inf_nan=False)]
+"""A finite fraction of full speed (or of the trackpad's reach) in ``[-1, 1]``."""
+Flag = Annotated[bool, Strict()]
+Name = Annotated[str, Strict(), Field(min_length=1, max_length=32)]
+"""A task's or a camera mode's name (checked against the choices by the session)."""
+_FORBID = ConfigDict(extra="forbid")
+
+
+@dataclass(frozen=True, config=_FORBID)
 class GripperInput:
     """The gripper controller: trigger ``hold``; ``move`` ``(right, up, back)`` and ``yaw`` in ``[-1, 1]``."""
 
-    hold: bool = False
-    move: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    yaw: float = 0.0
-
-    def __post_init__(self) -> None:
-        _flag(self.hold, "gripper.hold")
-        object.__setattr__(self, "move", _units(self.move, 3, "gripper.move"))
-        object.__setattr__(self, "yaw", _unit(self.yaw, "gripper.yaw"))
+    hold: Flag = False
+    move: tuple[Unit, Unit, Unit] = (0.0, 0.0, 0.0)
+    yaw: Unit = 0.0
 
     @property
     def moving(self) -> bool:
@@ -132,16 +114,12 @@ class GripperInput:
         return any(v != 0.0 for v in self.move) or self.yaw != 0.0
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, config=_FORBID)
 class CameraInput:
     """The camera controller: trigger ``hold``; the trackpad ``dir`` ``(right, up)`` in ``[-1, 1]``."""
 
-    hold: bool = False
-    dir: tuple[float, float] = (0.0, 0.0)
-
-    def __post_init__(self) -> None:
-        _flag(self.hold, "camera.hold")
-        object.__setattr__(self, "dir", _units(self.dir, 2, "camera.dir"))
+    hold: Flag = False
+    dir: tuple[Unit, Unit] = (0.0, 0.0)
 
     @property
     def pushed(self) -> bool:
@@ -149,79 +127,68 @@ class CameraInput:
         return any(v != 0.0 for v in self.dir)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, config=_FORBID)
 class Control:
     """The held inputs as of page input ``seq``."""
 
-    seq: int
+    seq: Seq
     gripper: GripperInput = field(default_factory=GripperInput)
     camera: CameraInput = field(default_factory=CameraInput)
-
-    def __post_init__(self) -> None:
-        _seq(self.seq, "control.seq")
+    type: Literal["control"] = field(default="control", repr=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, config=_FORBID)
 class Toggle:
     """Open or close the gripper (the final action while it matters)."""
 
-    seq: int
-
-    def __post_init__(self) -> None:
-        _seq(self.seq, "toggle.seq")
+    seq: Seq
+    type: Literal["toggle"] = field(default="toggle", repr=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, config=_FORBID)
 class Request:
     """Ask the model for a view (the camera trigger without the trackpad)."""
 
-    seq: int
-
-    def __post_init__(self) -> None:
-        _seq(self.seq, "request.seq")
+    seq: Seq
+    type: Literal["request"] = field(default="request", repr=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, config=_FORBID)
 class NextView:
     """Fly to the next alternative view of the last request."""
 
-    seq: int
-
-    def __post_init__(self) -> None:
-        _seq(self.seq, "next.seq")
+    seq: Seq
+    type: Literal["next"] = field(default="next", repr=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, config=_FORBID)
 class Reset:
     """Start a new trial, optionally of another ``task`` and camera ``mode`` (checked by the session)."""
 
-    seq: int
-    task: str | None = None
-    mode: str | None = None
-
-    def __post_init__(self) -> None:
-        _seq(self.seq, "reset.seq")
-        for name in ("task", "mode"):
-            v = getattr(self, name)
-            if v is not None and (not isinstance(v, str) or not 0 < len(v) <= 32):
-                raise ProtocolError(f"reset.{name}: expected a name, got {show_value(v)}")
+    seq: Seq
+    task: Name | None = None
+    mode: Name | None = None
+    type: Literal["reset"] = field(default="reset", repr=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, config=_FORBID)
 class Ack:
     """The page has drawn video frame ``frame``."""
 
-    frame: int
-
-    def __post_init__(self) -> None:
-        _seq(self.frame, "ack.frame")
+    frame: Seq
+    type: Literal["ack"] = field(default="ack", repr=False)
 
 
 Message = Control | Toggle | Request | NextView | Reset | Ack
+_MESSAGES: TypeAdapter[Message] = TypeAdapter(Annotated[Message, Field(discriminator="type")])
+_PARTS: dict[str, type] = {"gripper": GripperInput, "camera": CameraInput}
+_KINDS: dict[str, type] = {"control": Control, "toggle": Toggle, "request": Request, "next": NextView,
+                           "reset": Reset, "ack": Ack}  # fmt: skip
 
 
 def parse_message(data: str | bytes) -> Message:
-    """Validate one text message from the page; :class:`ProtocolError` says why it is refused.
+    """Validate one text message from the page (the typed models above: a union on ``type``,
+    no unknown fields, finite numbers in range); :class:`ProtocolError` says why it is refused.
 
     >>> parse_message('{"type": "toggle", "seq": 3}')
     Toggle(seq=3)
@@ -246,35 +213,47 @@ def parse_message(data: str | bytes) -> Message:
     if kind not in MESSAGE_TYPES:
         raise ProtocolError(f"unknown message type {show_value(kind)}; choose one of: {', '.join(MESSAGE_TYPES)}")
     try:
-        return _build(kind, obj)
-    except TypeError as e:  # a field of the wrong kind deep inside (e.g. a list for a dict)
-        raise ProtocolError(f"{kind}: {e}") from None
+        return _MESSAGES.validate_python(obj)
+    except ValidationError as e:
+        raise ProtocolError(_reason(e)) from None
+    except RecursionError:
+        raise ProtocolError(f"{kind}: nested too deeply") from None
 
 
 def _no_constant(name: str) -> Any:
     raise ProtocolError(f"not valid JSON ({name} is not a number)")
 
 
-def _build(kind: str, obj: dict[str, Any]) -> Message:
-    if kind == "control":
-        f = check_fields(obj, "control", ("type", "seq", "gripper", "camera"), ("seq",))
-        g = check_fields(f.get("gripper", {}), "control.gripper", ("hold", "move", "yaw"))
-        c = check_fields(f.get("camera", {}), "control.camera", ("hold", "dir"))
-        return Control(
-            f["seq"],
-            GripperInput(g.get("hold", False), g.get("move", (0.0, 0.0, 0.0)), g.get("yaw", 0.0)),
-            CameraInput(c.get("hold", False), c.get("dir", (0.0, 0.0))),
-        )
-    if kind == "reset":
-        f = check_fields(obj, "reset", ("type", "seq", "task", "mode"), ("seq",))
-        return Reset(f["seq"], f.get("task"), f.get("mode"))
-    if kind == "ack":
-        f = check_fields(obj, "ack", ("type", "frame"), ("frame",))
-        return Ack(f["frame"])
-    f = check_fields(obj, kind, ("type", "seq"), ("seq",))
-    if kind == "toggle":
-        return Toggle(f["seq"])
-    return Request(f["seq"]) if kind == "request" else NextView(f["seq"])
+def _reason(error: ValidationError) -> str:
+    """The first of ``error``'s problems in one line: where (``control.seq``, ``gripper.move[0]``) and why."""
+    errors = error.errors(include_url=False)
+    first = min(errors, key=lambda e: e["type"] not in ("unexpected_keyword_argument", "missing"))
+    loc, kind, value = first["loc"], first["type"], first["input"]
+    names = [str(x) for x in loc if isinstance(x, str)]
+    if kind == "unexpected_keyword_argument" or (kind == "missing" and not isinstance(loc[-1], int)):
+        owner = ".".join(names[:-1])
+        if kind == "missing":
+            return f"{owner}: missing field {names[-1]!r}"
+        fields = [f.name for f in dataclasses.fields(_PARTS.get(names[-2], _KINDS[names[0]])) if f.name != "type"]
+        valid = fields if len(names) > 2 else ["type", *fields]
+        return f"{owner}: unknown field {names[-1]!r}; valid: {', '.join(valid)}"
+    leaf = names[-1]
+    where = ".".join(names if len(names) < 3 else names[1:])
+    if kind == "dataclass_type":
+        return f"{where}: expected an object, got {show_value(value)}"
+    if leaf in ("seq", "frame"):
+        return f"{where}: expected an integer in [0, {MAX_SEQ}], got {show_value(value)}"
+    if leaf == "hold":
+        return f"{where}: expected true or false, got {show_value(value)}"
+    if leaf in ("task", "mode"):
+        return f"{where}: expected a name, got {show_value(value)}"
+    if leaf in ("move", "dir") and (not isinstance(loc[-1], int) or kind == "missing"):
+        n = 3 if leaf == "move" else 2
+        return f"{where}: expected a list of {n} numbers in [-1, 1], got {show_value(value)}"
+    at = where + (f"[{loc[-1]}]" if isinstance(loc[-1], int) else "")
+    if kind in ("greater_than_equal", "less_than_equal"):
+        return f"{at}: must be in [-1, 1], got {value!r}"
+    return f"{at}: expected a finite number in [-1, 1], got {show_value(value)}"
 
 
 # -- video frames --------------------------------------------------------------------------------
@@ -286,7 +265,7 @@ FLAG_MASKED = 1
 """Flag bit: the frame is masked (black) while the camera moves (Study 1)."""
 
 
-@dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True)
 class FrameHeader:
     """What precedes each JPEG: ``frame`` number (1, 2, ...), the last page input ``seq`` the
     frame reflects, ``masked``, and ``time_ms`` (the station's clock when the frame was rendered)."""
