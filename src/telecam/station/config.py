@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import ipaddress
 import string
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from telecam.errors import ConfigError, UnknownChoiceError
@@ -52,33 +52,60 @@ class StationConfig:
     JSONL records the trainer learns from besides the database; ``None``: the default model's
     demonstrations when that model serves), ``checkpoints`` (folder of the trainer's checkpoints;
     ``None``: beside ``db``).
+
+    A field's ``metadata`` holds its flag's ``help`` (``{default}`` filled in) and ``metavar``:
+    the ``telecam serve`` flags are made from them (:mod:`telecam.cli.fields`); a field without
+    ``help`` is no flag.
     """
 
-    host: str = "127.0.0.1"
-    port: int = 8000
-    token: str | None = None
-    width: int = 1280
-    height: int = 720
-    fps: float = 30.0
-    quality: int = 80
-    task: str = "top-place"
-    mode: str = "assist"
-    max_sessions: int = 4
+    host: str = field(
+        default="127.0.0.1", metadata={"help": "address to listen on (default {default}; others need --token)"}
+    )
+    port: int = field(default=8000, metadata={"help": "TCP port (default {default}; 0: any free one)"})
+    db: Path = field(
+        default=Path("telecam-station.db"),
+        metadata={"help": "SQLite database of records (default {default})", "metavar": "FILE"},
+    )
+    model: Path | None = field(
+        default=None, metadata={"help": "checkpoint to serve (default: the default model, made once)", "metavar": "DIR"}
+    )
+    token: str | None = field(
+        default=None, metadata={"help": "access token every request must carry; 'auto' makes one", "metavar": "T"}
+    )
+    task: str = field(default="top-place", metadata={"help": "task a new session starts with (default {default})"})
+    mode: str = field(default="assist", metadata={"help": "camera mode a new session starts with (default {default})"})
+    width: int = field(default=1280, metadata={"help": "video width, pixels"})
+    height: int = field(default=720, metadata={"help": "video height, pixels"})
+    fps: float = field(default=30.0, metadata={"help": "video frames per second"})
+    quality: int = field(default=80, metadata={"help": "JPEG quality, 1-100"})
+    swap_every: int = field(
+        default=5,
+        metadata={"help": "recorded interactions between swaps of the serving model's weights", "metavar": "N"},
+    )
+    train: bool = field(default=True, metadata={"help": "no online training (the serving model stays)"})
+    train_epochs: int = field(
+        default=TrainConfig.epochs, metadata={"help": "epochs per online training round (default {default})"}
+    )
+    precision: str = field(
+        default="auto",
+        metadata={"help": "the serving model's precision (auto: bf16 where the CPU has it natively, else fp32)"},
+    )
+    device: str = field(
+        default="auto", metadata={"help": "where the model predicts and the trainer trains (auto: CUDA when present)"}
+    )
+    train_data: Path | None = field(
+        default=None, metadata={"help": "records the trainer learns from besides the database", "metavar": "FILE.jsonl"}
+    )
+    checkpoints: Path | None = field(
+        default=None, metadata={"help": "the trainer's checkpoint folder (default: DB.models)", "metavar": "DIR"}
+    )
+    max_sessions: int = field(default=4, metadata={"help": "browser tabs served at once"})
+    alternatives: int = field(default=3, metadata={"help": "distinct views per request (N key)"})
+    randomize: bool = field(default=False, metadata={"help": "random cube layouts at each trial (Study 2)"})
+    seed: int = field(default=0, metadata={"help": "seed of the sessions' random generators (and a study's)"})
     session_ttl_s: float = 600.0
-    randomize: bool = False
-    seed: int = 0
-    alternatives: int = 3
     gripper_speed: float = 0.08
     yaw_rate: float = 0.8
-    db: Path = Path("telecam-station.db")
-    model: Path | None = None
-    swap_every: int = 5
-    train: bool = True
-    train_epochs: int = TrainConfig.epochs
-    precision: str = "auto"
-    device: str = "auto"
-    train_data: Path | None = None
-    checkpoints: Path | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.host, str) or not self.host.strip():

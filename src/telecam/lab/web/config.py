@@ -6,7 +6,7 @@ study; :func:`check_station` says what a study asks of them (a fixed model: no o
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.station.config import StationConfig
@@ -19,7 +19,8 @@ class StudyConfig:
     """``design``: ``"study1"`` or ``"study2"`` (served at ``/study``); ``participant``: the ID the
     printed link opens (the page asks when ``None``); ``trials`` and ``conditions``: a shorter plan
     (see :func:`telecam.lab.plan.make_plan`); ``seed``: of the plans' counterbalancing and the
-    design's layouts (``telecam serve --seed``, the one that also seeds the sessions).
+    design's layouts (``telecam serve --seed``, the one that also seeds the sessions). The flags
+    of ``telecam serve --study`` are made from the fields' ``metadata`` (as :class:`StationConfig`'s).
 
     >>> StudyConfig("study2", conditions=["assist"]).conditions
     ('assist',)
@@ -29,10 +30,32 @@ class StudyConfig:
     telecam.errors.UnknownChoiceError: unknown study design 'study3'; choose one of: study1, study2
     """
 
-    design: str
-    participant: str | None = None
-    trials: int | None = None
-    conditions: tuple[str, ...] | None = None
+    design: str = field(
+        metadata={
+            "flag": "--study",
+            "choices": ("study1", "study2"),
+            "help": "run the paper's Study 1 or 2 with people at /study (the model stays fixed: no training)",
+        }
+    )
+    participant: str | None = field(
+        default=None, metadata={"help": "the participant the printed study link opens (e.g. P07)", "metavar": "ID"}
+    )
+    trials: int | None = field(
+        default=None,
+        metadata={
+            "flag": "--study-trials",
+            "help": "a shorter study: the first N trials per condition",
+            "metavar": "N",
+        },
+    )
+    conditions: tuple[str, ...] | None = field(
+        default=None,
+        metadata={
+            "flag": "--study-conditions",
+            "help": "a shorter study: only these conditions (camera modes)",
+            "metavar": "A,B",
+        },
+    )
     seed: int = 0
 
     def __post_init__(self) -> None:
