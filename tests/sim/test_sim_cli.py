@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import json
+from dataclasses import fields
 from pathlib import Path
 
 import pytest
 
 from telecam.cli import main
 from telecam.data import read_sequences
+from telecam.sim.bench import BenchResult
 
 
 def test_sim_demo_places_and_writes_records(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -43,5 +45,11 @@ def test_sim_bench_prints_its_figures(capsys: pytest.CaptureFixture[str]) -> Non
     ]
     assert main(argv) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["width"] == 160 and out["render_fps"] > 0
-    assert out["realtime_factor_rendering"] > 0 and out["realtime_factor_physics"] > 0
+    assert set(out) == {f.name for f in fields(BenchResult)} | {"cpus", "load_average_1min"}  # and the machine's
+    settings = ("task", "width", "height", "frames", "repeats", "sim_seconds", "video_fps")
+    assert tuple(out[k] for k in settings) == ("top-place", 160, 90, 5, 1, 0.5, 30.0)  # what was asked
+    # one window each: the best is the median; frames are streamed at the video's rate at most
+    assert out["render_fps"] == out["render_fps_median"] > 0
+    assert out["realtime_factor_rendering"] == out["realtime_factor_rendering_median"] > 0
+    assert 0 < out["streamed_fps"] <= out["video_fps"] + 1 / (0.5 / 5)
+    assert out["realtime_factor_physics"] > 0 and out["realtime_factor_streaming"] > 0

@@ -48,6 +48,15 @@ def context(browser) -> Iterator[Any]:
 
 
 SCRIPT_ERRORS: list[str] = []
+"""The script errors of every page the tests open (each test checks its own: :func:`no_script_errors`)."""
+
+
+@pytest.fixture(autouse=True)
+def no_script_errors() -> Iterator[None]:
+    """Every test of this module fails if a page raised a script error while it ran."""
+    before = len(SCRIPT_ERRORS)
+    yield
+    assert SCRIPT_ERRORS[before:] == []
 
 
 def open_tab(context: Any, server: ThreadedServer) -> Any:
@@ -281,5 +290,10 @@ def test_junk_over_the_websocket_is_dropped_and_the_session_goes_on(server) -> N
         assert mine["rejected"] == len(junk) and mine["attached"]
 
 
-def test_the_pages_raised_no_script_errors(page) -> None:
-    assert SCRIPT_ERRORS == []
+def test_a_script_error_on_the_page_is_caught(page) -> None:
+    """The check of :func:`no_script_errors` can fail: an error thrown in the page is seen."""
+    before = len(SCRIPT_ERRORS)
+    page.evaluate("setTimeout(() => { throw new Error('telecam test: thrown on purpose') }, 0)")
+    page.wait_for_timeout(200)
+    assert any("thrown on purpose" in e for e in SCRIPT_ERRORS[before:])
+    del SCRIPT_ERRORS[before:]  # expected here: not this test's failure

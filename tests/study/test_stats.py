@@ -1,4 +1,4 @@
-"""The statistics against statsmodels and scipy on hand-made tables."""
+"""The statistics on hand-made tables, against the formulas worked by hand (and statsmodels' power)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,6 @@ import numpy as np
 import pandas as pd
 import pytest
 from scipy import stats
-from statsmodels.stats.anova import AnovaRM
 from statsmodels.stats.power import TTestPower
 
 from telecam.study.stats import group_test, paired_tests, rm_anova
@@ -19,12 +18,8 @@ TABLE = pd.DataFrame(
 )  # fmt: skip
 
 
-def test_rm_anova_is_statsmodels_anova_rm() -> None:
-    long = TABLE.rename_axis("participant").reset_index().melt(id_vars="participant", var_name="c", value_name="y")
-    ref = AnovaRM(long, "y", "participant", within=["c"]).fit().anova_table.iloc[0]
+def test_rm_anova_is_the_two_way_decomposition_by_hand() -> None:
     r = rm_anova(TABLE)
-    assert r["F"] == pytest.approx(ref["F Value"], rel=1e-6)
-    assert r["p"] == pytest.approx(ref["Pr > F"], rel=1e-6)
     assert (r["df_num"], r["df_den"], r["n"]) == (2.0, 10.0, 6)
     # by hand: F = MS_conditions / MS_error of the two-way decomposition without interaction
     y = TABLE.to_numpy()
@@ -32,7 +27,9 @@ def test_rm_anova_is_statsmodels_anova_rm() -> None:
     ss_c = n * ((y.mean(0) - y.mean()) ** 2).sum()
     ss_s = k * ((y.mean(1) - y.mean()) ** 2).sum()
     ss_e = ((y - y.mean()) ** 2).sum() - ss_c - ss_s
-    assert r["F"] == pytest.approx((ss_c / (k - 1)) / (ss_e / ((k - 1) * (n - 1))), rel=1e-6)
+    f = (ss_c / (k - 1)) / (ss_e / ((k - 1) * (n - 1)))
+    assert r["F"] == pytest.approx(f, rel=1e-6)
+    assert r["p"] == pytest.approx(stats.f.sf(f, k - 1, (k - 1) * (n - 1)), rel=1e-6)  # the F distribution's tail
     assert r["eta_p2"] == pytest.approx(ss_c / (ss_c + ss_e), rel=1e-5)
 
 
@@ -40,17 +37,21 @@ def test_paired_tests_are_scipy_with_bonferroni_and_statsmodels_power() -> None:
     r = paired_tests(TABLE, "auto")
     assert list(r) == ["auto vs manual", "auto vs random"]
     for other in ("manual", "random"):
-        ref = stats.ttest_rel(TABLE["auto"], TABLE[other])
         got = r[f"auto vs {other}"]
-        assert got["t"] == pytest.approx(ref.statistic, rel=1e-6)
-        assert got["p"] == pytest.approx(ref.pvalue, rel=1e-6)
-        assert got["p_bonferroni"] == pytest.approx(min(1.0, 2 * ref.pvalue), rel=1e-6)
-        d = TABLE["auto"] - TABLE[other]
+        d = (TABLE["auto"] - TABLE[other]).to_numpy()  # by hand: t = mean / (sd / sqrt(n)), 5 degrees of freedom
+        t = d.mean() / (d.std(ddof=1) / np.sqrt(len(d)))
+        assert got["t"] == pytest.approx(t, rel=1e-6)
+        assert got["p"] == pytest.approx(2 * stats.t.sf(abs(t), len(d) - 1), rel=1e-6)
+        assert got["p_bonferroni"] == pytest.approx(min(1.0, 2 * got["p"]), rel=1e-9)
         dz = d.mean() / d.std(ddof=1)
         assert got["dz"] == pytest.approx(dz, rel=1e-6)
         assert got["power"] == pytest.approx(TTestPower().power(abs(dz), 6, 0.05), abs=1e-4)
         assert got["mean_reference"] == pytest.approx(TABLE["auto"].mean())
         assert got["other"] == other
+    # the differences auto - manual are -4 -3 -3 -4 -2 -4: mean -10/3, SD sqrt(2/3), so t = -10 and dz = -5/sqrt(1.5)
+    assert r["auto vs manual"]["t"] == pytest.approx(-10.0) and r["auto vs manual"]["dz"] == pytest.approx(
+        -5 / 1.5**0.5
+    )
     assert r["auto vs manual"]["power"] > r["auto vs random"]["power"]
     assert r["auto vs manual"]["n_for_power"] <= 6 < r["auto vs random"]["n_for_power"]
 

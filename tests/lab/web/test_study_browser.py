@@ -43,6 +43,15 @@ CONTROL_ANSWERS = {"manual": [3, 5, 2, 4, 4, 6, 2, 7, 1, 5, 6, 6], "auto": [6, 2
 DEMOGRAPHICS = {"age": "27", "gender": "female", "games": "weekly", "field": "physics"}
 RANKING = ("auto", "manual")
 ERRORS: list[str] = []
+"""The script errors of every page the tests open (each test checks its own: :func:`no_script_errors`)."""
+
+
+@pytest.fixture(autouse=True)
+def no_script_errors() -> Iterator[None]:
+    """Every test of this module fails if a page raised a script error while it ran."""
+    before = len(ERRORS)
+    yield
+    assert ERRORS[before:] == []
 
 
 @pytest.fixture(scope="module")
@@ -268,5 +277,12 @@ def test_without_an_id_the_page_asks_the_experimenter_for_one(browser, server) -
     ctx.close()
 
 
-def test_the_pages_raised_no_script_errors() -> None:
-    assert ERRORS == []
+def test_a_script_error_on_the_study_page_is_caught(browser, server) -> None:
+    """The check of :func:`no_script_errors` can fail: an error thrown in the study page is seen."""
+    ctx, page = open_study(browser, server, "P05")
+    before = len(ERRORS)
+    page.evaluate("setTimeout(() => { throw new Error('telecam test: thrown on purpose') }, 0)")
+    page.wait_for_timeout(200)
+    assert any("thrown on purpose" in e for e in ERRORS[before:])
+    del ERRORS[before:]  # expected here: not this test's failure
+    ctx.close()
