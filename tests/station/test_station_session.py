@@ -7,8 +7,8 @@ import pytest
 
 from telecam.data.record import ControlSequence
 from telecam.geometry import Viewpoint, angle_between
+from telecam.station.control import HOLD_TIMEOUT_S
 from telecam.station.protocol import CameraInput, Control, GripperInput, NextView, Request, Reset, Toggle
-from telecam.station.session import HOLD_TIMEOUT_S
 from tests.station.station_helpers import FakeClock, Harness, right_up
 
 

@@ -5,15 +5,16 @@ the websocket side only :meth:`Session.submit`\\ s validated messages; :meth:`Se
 applies them and advances the simulation by the wall-clock time that passed (in physics
 steps, real time), :meth:`Session.render` gives the frame.
 
-Control follows the paper (Sec. 3.3): **alternating** — whichever trigger is held first (the
-gripper's or the camera's) has control until it is released, and the other is ignored
-meanwhile; taking the gripper stops a camera flight. The gripper moves in the viewing frame
-captured when its trigger was pressed; the camera mode (``manual``, ``random``, ``dynamic``,
-``auto``, ``assist``) answers the trackpad and the view requests; the model is asked only
-while the gripper is stationary. ``toggle`` is the final action (close to pick, open to
-place); each one ends an attempt, which becomes a telecam-sequence v1 record. An attempt the
-operator never finished is never recorded. Held inputs the page stops confirming for
-:data:`HOLD_TIMEOUT_S` are released (a dead man's switch).
+Control follows the paper (Sec. 3.3): **alternating** (:mod:`telecam.station.control`):
+whichever trigger is held first (the gripper's or the camera's) has control until it is
+released, and the other is ignored meanwhile; taking the gripper stops a camera flight. The
+gripper moves in the viewing frame captured when its trigger was pressed; the camera mode
+(``manual``, ``random``, ``dynamic``, ``auto``, ``assist``) answers the trackpad and the view
+requests; the model is asked only while the gripper is stationary. ``toggle`` is the final
+action (close to pick, open to place); each one ends an attempt, which becomes a
+telecam-sequence v1 record. An attempt the operator never finished is never recorded. Held
+inputs the page stops confirming for :data:`~telecam.station.control.HOLD_TIMEOUT_S` are
+released (a dead man's switch).
 
 How the trials go (which task and mode, what a new trial may switch, the lay-out, the camera
 settings, what a record's ``meta`` adds, what follows a final action) is the session's
@@ -28,7 +29,7 @@ import threading
 import time
 from collections import deque
 from collections.abc import Callable
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -39,29 +40,25 @@ from telecam.data.record import ControlSequence
 from telecam.errors import TelecamError, UnknownChoiceError
 from telecam.geometry.spherical import Viewpoint
 from telecam.lifecycle.serving import ServingModel, VersionedPredictor
-from telecam.sim import GripperCommand, Workplace
+from telecam.sim import Workplace
 from telecam.sim.constants import TIMESTEP_S
 from telecam.sim.tasks import TASKS
 from telecam.station.camera_link import CameraLink
 from telecam.station.config import StationConfig
+from telecam.station.control import AlternatingControl, Owner
 from telecam.station.protocol import Control, Message, NextView, Request, Reset, Toggle
 from telecam.station.reports import attempt_meta, outcome_message, status_message
 from telecam.station.rules import FreePlay, TrialRules
 
-__all__ = ["HOLD_TIMEOUT_S", "Session"]
+__all__ = ["Session"]
 
 log = logging.getLogger("telecam.station.session")
 
-HOLD_TIMEOUT_S = 1.0
-"""A held trigger the page has not confirmed for this long is released, seconds."""
 MAX_STEP_S = 0.1
 """Most simulated time one step may take (after a stall the simulation does not race to catch up)."""
-STATIONARY_SPEED = 0.01
-"""Below this TCP speed (m/s) the gripper counts as stationary (the model may be asked)."""
 INBOX_LIMIT = 512
 """Messages kept for the next step at most (a flood is cut, oldest first)."""
 
-Owner = Literal["gripper", "camera"]
 Post = Callable[[dict[str, Any], str | None], None]
 
 
@@ -105,19 +102,15 @@ class Session:
         self.mode = self.rules.mode or config.mode
         self.wp: Workplace | None = None
         self.camera: CameraLink | None = None
-        self._held = Control(0)
-        self._held_at = clock()
+        self.control = AlternatingControl(clock)
         self.applied_seq = 0
         """The last page input applied (stamped on every frame)."""
-        self._owner: Owner | None = None
         self._debt = 0.0
         self._request = False
         self._next = False
         self.trial = 0
         self.recorded = 0
         self.rejected = 0
-        self._tcp: NDArray[np.float64] | None = None
-        self._speed = 0.0
 
     # -- any thread -----------------------------------------------------------------------------
     def submit(self, message: Message) -> None:
@@ -160,7 +153,7 @@ class Session:
     @property
     def owner(self) -> Owner | None:
         """Who has control: ``"gripper"``, ``"camera"`` or nobody."""
-        return self._owner
+        return self.control.owner
 
     @property
     def link(self) -> CameraLink:
@@ -208,7 +201,8 @@ class Session:
             self.rules = pending
             self._reset(pending.task, pending.mode)  # a new workplace or camera only where they change
         if release:
-            self._held, self.applied_seq, self._held_at = Control(0), 0, self._clock()
+            self.control.release()
+            self.applied_seq = 0
         for message in messages:
             try:
                 self._handle(message)
@@ -221,13 +215,15 @@ class Session:
             return
         dt = steps * TIMESTEP_S
         self._debt -= dt
-        self._release_stale()
+        stale = self.control.release_stale()
+        if stale is not None:
+            self.reject(stale)
         self._arbitrate()
         try:
             self._advance(dt)
         except TelecamError as e:
             self.reject(str(e))
-        self._measure_speed(dt)
+        self.control.measure(self.workplace.gripper().position, dt)
 
     def render(self) -> NDArray[np.uint8] | None:
         """The operator's frame ``(height, width, 3)``, or ``None`` while it is masked."""
@@ -243,22 +239,21 @@ class Session:
         """The session now, for the page (see :func:`telecam.station.reports.status_message`)."""
         wp = self.workplace
         msg = status_message(wp, self.link.view(wp), task=self.task, mode=self.mode, trial=self.trial,
-                             owner=self._owner, flying=self.flying, masked=self.masked, seq=self.applied_seq,
+                             owner=self.control.owner, flying=self.flying, masked=self.masked, seq=self.applied_seq,
                              model_version=self.serving.version, recorded=self.recorded)  # fmt: skip
-        msg["gripper"]["stationary"] = self._stationary()
+        msg["gripper"]["stationary"] = self.control.stationary
         return msg
 
     # -- messages -----------------------------------------------------------------------------------
     def _handle(self, message: Message) -> None:
         if isinstance(message, Control):
-            if message.seq >= self._held.seq:
-                self._held, self._held_at = message, self._clock()
+            self.control.take(message)
         elif isinstance(message, Toggle):
             self._final_action()
         elif isinstance(message, Request):
             if not self.link.takes_requests:
                 raise TelecamError(f"view request: the {self.mode!r} camera mode has no view requests")
-            if self._owner == "gripper":
+            if self.control.owner == "gripper":
                 raise TelecamError("view request: release the gripper trigger first (alternating control)")
             self._request = True
         elif isinstance(message, NextView):
@@ -289,8 +284,8 @@ class Session:
     def _start_trial(self) -> None:
         self.rules.lay_out(self.workplace, self._rng)
         self.link.reset()
-        self._owner, self._request, self._next = None, False, False
-        self._tcp, self._speed = None, 0.0
+        self.control.owner, self._request, self._next = None, False, False
+        self.control.forget_motion()
         self.trial += 1
         self.rules.started(self)
         self._post({"type": "trial_start", "trial": self.trial, "task": self.task, "mode": self.mode}, None)
@@ -301,7 +296,7 @@ class Session:
             raise TelecamError("final action: the trial is over; start a new trial (Enter)")
         view = Viewpoint.from_offset(wp.camera_position - wp.target().position).degrees
         self.link.stop()
-        self._owner = None
+        self.control.owner = None
         attempt = wp.close_gripper() if wp.phase == "pick" else wp.open_gripper()
         if attempt is None:
             return
@@ -320,57 +315,30 @@ class Session:
         self.rules.finished(self, attempt, view)
 
     # -- control -------------------------------------------------------------------------------------
-    def _release_stale(self) -> None:
-        held = self._held
-        if (held.gripper.hold or held.camera.hold) and self._clock() - self._held_at > HOLD_TIMEOUT_S:
-            self._held = Control(held.seq)
-            self.reject(f"inputs released: no word from the page for {HOLD_TIMEOUT_S:g} s")
-
     def _arbitrate(self) -> None:
-        g, c = self._held.gripper, self._held.camera
         wp = self.workplace
-        if self._owner == "gripper" and not g.hold:
-            self._owner = None
+        released, taken = self.control.arbitrate(can_grip=not wp.done)
+        if released:
             wp.end_gripper_hold()
-        elif self._owner == "camera" and not c.hold:
-            self._owner = None
-        if self._owner is None:
-            if g.hold and not wp.done:
-                self._owner = "gripper"
-                self.link.stop()
-                self._request = self._next = False
-                wp.begin_gripper_hold()
-            elif c.hold:
-                self._owner = "camera"
+        if taken:
+            self.link.stop()
+            self._request = self._next = False
+            wp.begin_gripper_hold()
 
     def _advance(self, dt: float) -> None:
         """One step of ``dt`` seconds through the camera link (the one place the clock moves): the
         gripper's while it has control (the camera mode's log sees it move, which separates one
         camera movement from the next: MPaI), else the camera's while it is busy, else an idle one."""
-        wp = self.workplace
+        wp, control = self.workplace, self.control
         request, self._request = self._request, False
         next_view, self._next = self._next, False
-        if self._owner == "gripper":
-            g = self._held.gripper
-            command = None
-            if g.moving:
-                velocity = np.asarray(g.move) * self.config.gripper_speed
-                command = GripperCommand(velocity, g.yaw * self.config.yaw_rate, dt)
+        if control.owner == "gripper":
+            command = control.gripper_command(dt, self.config.gripper_speed, self.config.yaw_rate)
             self.link.step(wp, dt, gripper=command, holding=True, next_view=next_view)  # no request: refused
             return
-        busy = self._owner == "camera" or request or next_view or self.flying or self.link.follows_gripper
+        busy = control.owner == "camera" or request or next_view or self.flying or self.link.follows_gripper
         if not busy:
             self.link.idle(wp, dt)
             return
-        c = self._held.camera
-        manual = np.asarray(c.dir) if self._owner == "camera" and c.pushed else None
-        self.link.step(wp, dt, manual=manual, request=request, stationary=self._stationary(), next_view=next_view)
-
-    def _stationary(self) -> bool:
-        return self._owner != "gripper" and self._speed < STATIONARY_SPEED
-
-    def _measure_speed(self, dt: float) -> None:
-        tcp = self.workplace.gripper().position
-        if self._tcp is not None:
-            self._speed = float(np.linalg.norm(tcp - self._tcp)) / dt
-        self._tcp = tcp
+        self.link.step(wp, dt, manual=control.trackpad, request=request, stationary=control.stationary,
+                       next_view=next_view)  # fmt: skip
