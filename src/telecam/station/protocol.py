@@ -52,7 +52,6 @@ __all__ = [
     "Request",
     "Reset",
     "Toggle",
-    "check_fields",
     "pack_frame",
     "parse_message",
     "show_value",
@@ -74,20 +73,6 @@ def show_value(value: Any) -> str:
     """``value`` for a refusal's message: its ``repr``, cut to 40 characters."""
     text = repr(value)
     return text if len(text) <= 40 else text[:37] + "..."
-
-
-def check_fields(obj: Any, what: str, allowed: tuple[str, ...], required: tuple[str, ...] = ()) -> dict[str, Any]:
-    """``obj`` if it is a JSON object with only ``allowed`` fields and every ``required`` one; a
-    :class:`ProtocolError` that names ``what`` and the field otherwise."""
-    if not isinstance(obj, dict):
-        raise ProtocolError(f"{what}: expected an object, got {show_value(obj)}")
-    unknown = sorted(k for k in obj if k not in allowed)
-    if unknown:
-        raise ProtocolError(f"{what}: unknown field {unknown[0]!r}; valid: {', '.join(allowed)}")
-    missing = [k for k in required if k not in obj]
-    if missing:
-        raise ProtocolError(f"{what}: missing field {missing[0]!r}")
-    return obj
 
 
 Seq = Annotated[int, Strict(), Field(ge=0, le=MAX_SEQ)]

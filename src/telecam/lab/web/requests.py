@@ -1,7 +1,8 @@
 """The study page's requests (``POST /study/api/...``) and their validation.
 
-Each request body is one JSON object (at most :data:`MAX_BODY_BYTES`); every field is checked
-for type and size and unknown fields are refused, as in :mod:`telecam.station.protocol`. A
+Each request body is one JSON object (at most :data:`MAX_BODY_BYTES`), a typed model
+(:class:`Begin`, :class:`Submit`: pydantic dataclasses); every field is checked for type and size
+and unknown fields are refused, as in :mod:`telecam.station.protocol`. A
 request that fails raises :class:`~telecam.station.protocol.ProtocolError` (HTTP 400 with the
 one-line reason); what the answers *mean* (an item answered 1..7, a ranking that is a
 permutation) is checked after this, by :mod:`telecam.lab.questionnaires`.
@@ -14,14 +15,16 @@ permutation) is checked after this, by :mod:`telecam.lab.questionnaires`.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
-from collections.abc import Mapping
-from dataclasses import dataclass
-from typing import Any
+from typing import Annotated, Any
+
+from pydantic import ConfigDict, Field, Strict, StringConstraints, TypeAdapter, ValidationError
+from pydantic.dataclasses import dataclass
 
 from telecam.lab.forms import TEXT_MAX_CHARS
-from telecam.station.protocol import ProtocolError, check_fields, show_value
+from telecam.station.protocol import ProtocolError, show_value
 
 __all__ = [
     "MAX_ANSWERS",
@@ -44,32 +47,69 @@ MAX_TEXT = TEXT_MAX_CHARS
 """Longest text answer, characters (a form's text field's: :data:`telecam.lab.forms.TEXT_MAX_CHARS`)."""
 MAX_KEY = 40
 """Longest item key, participant ID or condition name, characters."""
-_NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
+_NAME = r"^[A-Za-z0-9_.-]+$"
+Key = Annotated[str, Strict(), StringConstraints(min_length=1, max_length=MAX_KEY, pattern=_NAME)]
+"""An item key, a participant ID or a condition name on the wire."""
+Answer = (
+    Annotated[int, Strict(), Field(gt=-(2**31), lt=2**31)] | Annotated[str, Strict(), Field(max_length=MAX_TEXT)] | None
+)
+"""One answer: an integer (a scale's point, an age), a text, or ``None`` (not answered)."""
+_FORBID = ConfigDict(extra="forbid")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, config=_FORBID)
 class Begin:
     """Start (or resume) ``participant``'s plan."""
 
-    participant: str
+    participant: Key
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, config=_FORBID)
 class Submit:
     """Finish ``step`` of ``participant``'s plan, with ``answers`` (item key -> answer) or a
     ``ranking`` (best first) where the step asks for them."""
 
-    participant: str
-    step: int
-    answers: Mapping[str, int | str | None] | None = None
-    ranking: tuple[str, ...] | None = None
+    participant: Key
+    step: Annotated[int, Strict(), Field(ge=0, le=MAX_STEP)]
+    answers: Annotated[dict[Key, Answer], Field(max_length=MAX_ANSWERS)] | None = None
+    ranking: Annotated[tuple[Key, ...], Field(min_length=1, max_length=16)] | None = None
 
 
-def _name(value: Any, what: str) -> str:
-    if not isinstance(value, str) or not 0 < len(value) <= MAX_KEY or not _NAME.match(value):
-        shown = show_value(value)
-        raise ProtocolError(f"{what}: expected a name of 1-{MAX_KEY} characters A-Z a-z 0-9 _ . -, got {shown}")
-    return value
+_BEGIN: TypeAdapter[Begin] = TypeAdapter(Begin)
+_SUBMIT: TypeAdapter[Submit] = TypeAdapter(Submit)
+
+
+def _name_error(what: str, value: Any) -> str:
+    return f"{what}: expected a name of 1-{MAX_KEY} characters A-Z a-z 0-9 _ . -, got {show_value(value)}"
+
+
+def _reason(kind: str, error: ValidationError) -> str:
+    """The first of ``error``'s problems in one line: where (``submit.answers.mental``) and why."""
+    errors = error.errors(include_url=False)
+    first = min(errors, key=lambda e: e["type"] not in ("unexpected_keyword_argument", "missing"))
+    loc, why, value = first["loc"], first["type"], first["input"]
+    name = str(loc[0]) if loc else ""
+    if why == "missing":
+        return f"{kind}: missing field {name!r}"
+    if why == "unexpected_keyword_argument":
+        valid = [f.name for f in dataclasses.fields(Begin if kind == "begin" else Submit)]
+        return f"{kind}: unknown field {name!r}; valid: {', '.join(valid)}"
+    if name == "participant":
+        return _name_error("participant", value)
+    if name == "step":
+        return f"submit.step: expected an integer in [0, {MAX_STEP}], got {show_value(value)}"
+    if name == "answers" and len(loc) == 1:
+        if why == "too_long":
+            return f"submit.answers: at most {MAX_ANSWERS} answers, got {len(value)}"
+        return f"submit.answers: expected an object of item: answer, got {show_value(value)}"
+    if name == "answers" and loc[-1] == "[key]":
+        return _name_error("submit.answers key", value)
+    if name == "answers":
+        return (f"submit.answers.{loc[1]}: expected an integer, a text of at most {MAX_TEXT} characters or null, "
+                f"got {show_value(value)}")  # fmt: skip
+    if name == "ranking" and len(loc) > 1:
+        return _name_error(f"submit.ranking[{loc[1]}]", value)
+    return f"submit.ranking: expected a list of 1-16 condition names, got {show_value(value)}"
 
 
 def parse_participant_id(value: Any) -> str:
@@ -83,30 +123,9 @@ def parse_participant_id(value: Any) -> str:
     telecam.station.protocol.ProtocolError: participant: expected a name of 1-40 characters A-Z a-z 0-9 _ . -, \
 got '../etc'
     """
-    return _name(value, "participant")
-
-
-def _answers(value: Any) -> dict[str, int | str | None]:
-    if not isinstance(value, dict):
-        raise ProtocolError(f"submit.answers: expected an object of item: answer, got {show_value(value)}")
-    if len(value) > MAX_ANSWERS:
-        raise ProtocolError(f"submit.answers: at most {MAX_ANSWERS} answers, got {len(value)}")
-    out: dict[str, int | str | None] = {}
-    for key, answer in value.items():
-        _name(key, "submit.answers key")
-        integer = isinstance(answer, int) and not isinstance(answer, bool) and abs(answer) < 2**31
-        if answer is None or integer or (isinstance(answer, str) and len(answer) <= MAX_TEXT):
-            out[key] = answer
-        else:
-            raise ProtocolError(f"submit.answers.{key}: expected an integer, a text of at most {MAX_TEXT} "
-                                f"characters or null, got {show_value(answer)}")  # fmt: skip
-    return out
-
-
-def _ranking(value: Any) -> tuple[str, ...]:
-    if not isinstance(value, list) or not 0 < len(value) <= 16:
-        raise ProtocolError(f"submit.ranking: expected a list of 1-16 condition names, got {show_value(value)}")
-    return tuple(_name(v, f"submit.ranking[{i}]") for i, v in enumerate(value))
+    if not isinstance(value, str) or not 0 < len(value) <= MAX_KEY or not re.match(_NAME, value):
+        raise ProtocolError(_name_error("participant", value))
+    return value
 
 
 def _json_object(kind: str, body: bytes | str) -> Any:
@@ -127,8 +146,7 @@ def parse_begin(body: bytes | str) -> Begin:
     >>> parse_begin('{"participant": "P07"}')
     Begin(participant='P07')
     """
-    f = check_fields(_json_object("begin", body), "begin", ("participant",), ("participant",))
-    return Begin(parse_participant_id(f["participant"]))
+    return _validate("begin", _BEGIN, _json_object("begin", body))
 
 
 def parse_submit(body: bytes | str) -> Submit:
@@ -143,15 +161,23 @@ def parse_submit(body: bytes | str) -> Submit:
 characters or null, got 2.5
     """
     obj = _json_object("submit", body)
-    f = check_fields(obj, "submit", ("participant", "step", "answers", "ranking"), ("participant", "step"))
-    step = f["step"]
-    if isinstance(step, bool) or not isinstance(step, int) or not 0 <= step <= MAX_STEP:
-        raise ProtocolError(f"submit.step: expected an integer in [0, {MAX_STEP}], got {show_value(step)}")
-    if "answers" in f and "ranking" in f:
-        raise ProtocolError("submit: send answers or a ranking, not both")
-    answers = _answers(f["answers"]) if "answers" in f else None
-    ranking = _ranking(f["ranking"]) if "ranking" in f else None
-    return Submit(parse_participant_id(f["participant"]), step, answers, ranking)
+    if isinstance(obj, dict):
+        if "answers" in obj and "ranking" in obj:
+            raise ProtocolError("submit: send answers or a ranking, not both")
+        for name in ("answers", "ranking"):  # given, they are given as something (null is no answer)
+            if name in obj and obj[name] is None:
+                what = "an object of item: answer" if name == "answers" else "a list of 1-16 condition names"
+                raise ProtocolError(f"submit.{name}: expected {what}, got None")
+    return _validate("submit", _SUBMIT, obj)
+
+
+def _validate(kind: str, adapter: TypeAdapter[Any], obj: Any) -> Any:
+    if not isinstance(obj, dict):
+        raise ProtocolError(f"{kind}: expected an object, got {show_value(obj)}")
+    try:
+        return adapter.validate_python(obj)
+    except ValidationError as e:
+        raise ProtocolError(_reason(kind, e)) from None
 
 
 def _no_constant(name: str) -> Any:
