@@ -93,3 +93,9 @@ def test_the_station_imports_nothing_of_the_studies_nor_the_cli(below: str) -> N
 def test_nothing_imports_the_cli_but_the_entry_point() -> None:
     users = {m for m, deps in GRAPH.items() if any(d.startswith("telecam.cli") for d in deps)}
     assert {m for m in users if not m.startswith("telecam.cli")} <= {"telecam.__main__"}
+
+
+def test_the_shared_study_parts_and_the_lab_import_nothing_simulated() -> None:
+    shared = [m for m in GRAPH if m.startswith(("telecam.study.", "telecam.lab")) and ".simulated" not in m]
+    bad = {(m, d) for m in shared for d in GRAPH[m] if d.startswith("telecam.study.simulated")}
+    assert bad == set()

@@ -12,7 +12,7 @@ import pytest
 from telecam.errors import DataError
 from telecam.study.analysis import analyze, visit_map
 from telecam.study.measures import assist_groups, condition_summary, participant_means, to_frame
-from telecam.study.pipeline import write_analysis
+from telecam.study.report import write_analysis
 
 
 def table(n: int = 6, seed: int = 0) -> list[dict]:

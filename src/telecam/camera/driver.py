@@ -8,7 +8,7 @@ camera time of its own (``dynamic`` follows the gripper; the others' camera stay
 camera's, where the controller's view is flown to in those ``dt`` seconds (camera time; ``dynamic``
 again follows at once, and the time passes), or nothing moves. :meth:`CameraDriver.idle` lets the
 time pass with no tick. The station's session (:mod:`telecam.station.camera_link`) and the
-simulated study (:mod:`telecam.study.runner`) both step their workplace through it.
+simulated study (:mod:`telecam.study.simulated.runner`) both step their workplace through it.
 
 The controller says what it does (:attr:`~telecam.camera.modes.CameraController.takes_requests`,
 :attr:`~telecam.camera.modes.CameraController.follows_gripper`, ...); the driver tests no mode

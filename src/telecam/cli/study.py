@@ -72,7 +72,7 @@ def register(subparsers: Any) -> None:
 
 def _study(args: argparse.Namespace) -> int:
     from telecam.study.design import make_design
-    from telecam.study.pipeline import PipelineConfig, run_study
+    from telecam.study.simulated.pipeline import PipelineConfig, run_study
 
     design = make_design(
         args.design,
@@ -132,7 +132,7 @@ def _analyze(args: argparse.Namespace) -> int:
     import pandas as pd
 
     from telecam.study.analysis import analyze
-    from telecam.study.pipeline import write_analysis
+    from telecam.study.report import write_analysis
 
     if not args.table.is_file():
         raise DataError("no such file", where=str(args.table))

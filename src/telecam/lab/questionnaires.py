@@ -146,8 +146,7 @@ def condition_questionnaires(design: str, condition: str) -> tuple[Questionnaire
     >>> [(q.key, len(q.items)) for q in condition_questionnaires("study2", "assist")]
     [('tlx', 6), ('control', 9)]
     """
-    from telecam.study.design import DESIGNS
-    from telecam.study.scene import STUDY_MODES
+    from telecam.study.design import DESIGNS, STUDY_MODES
 
     if design not in DESIGNS:
         raise UnknownChoiceError("study design", design, DESIGNS)

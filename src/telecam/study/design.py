@@ -16,7 +16,7 @@ index, so a participant's trials do not depend on how many others there are.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
@@ -24,12 +24,19 @@ from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.geometry.region import DEFAULT_REGION, FeasibleRegion
 from telecam.geometry.spherical import Viewpoint
 from telecam.sim.tasks import TASKS
-from telecam.study.scene import STUDY_MODES
 
-__all__ = ["DESIGNS", "MASKED_MODES", "StudyDesign", "TrialSpec", "latin_square", "make_design", "masks_flights"]
+if TYPE_CHECKING:
+    from telecam.sim.workplace import Workplace
+
+__all__ = [
+    "DESIGNS", "MASKED_MODES", "STUDY_MODES", "StudyDesign", "TrialSpec", "latin_square", "lay_out", "make_design",
+    "masks_flights",
+]  # fmt: skip
 
 DesignName = Literal["study1", "study2"]
 DESIGNS = ("study1", "study2")
+STUDY_MODES = ("manual", "random", "dynamic", "auto", "assist")
+"""The camera modes a study can compare (those of :mod:`telecam.camera`)."""
 MASKED_MODES = ("random", "auto")
 """The modes whose camera flights a masking design (Study 1) blacks out (the paper's black screen)."""
 
@@ -92,6 +99,13 @@ class TrialSpec:
         seed = self.layout_seed
         if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
             raise ConfigError(f"trial spec: layout_seed must be an integer >= 0, got {seed!r}")
+
+
+def lay_out(wp: Workplace, spec: TrialSpec) -> None:
+    """Reset ``wp`` for a new trial of ``spec``: its cube layout (``layout_seed``; ``None``: the
+    task's fixed one) and initial view (``None``: the task's). The simulated study and the
+    studies with people lay their trials out with this."""
+    wp.reset(spec.layout_seed, randomize=spec.layout_seed is not None, view=spec.view)
 
 
 @dataclass(frozen=True)

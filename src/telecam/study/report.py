@@ -10,9 +10,9 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from telecam.study.plots import LABELS, NAMES
+from telecam.study.plots import LABELS, NAMES, plot_fig7, plot_fig11
 
-__all__ = ["html_image", "html_table", "render_report", "write_report"]
+__all__ = ["html_image", "html_table", "render_report", "write_analysis", "write_report"]
 
 _STYLE = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}
 table{border-collapse:collapse;margin:0.5em 0 1.5em}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}
@@ -140,3 +140,16 @@ def write_report(result: Mapping[str, Any], out: str | Path, figures: Sequence[P
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(render_report(result, figures), encoding="utf-8")
     return path
+
+
+def write_analysis(result: dict[str, Any], rows: Any, out: Path) -> list[Path]:
+    """Write ``result.json``, ``fig7.png``, ``fig11.png`` (when there is a predicting condition
+    and ``manual``) and ``report.html`` into ``out``, from the ``result`` of the trial ``rows``."""
+    out.mkdir(parents=True, exist_ok=True)
+    files = [out / "result.json"]
+    files[0].write_text(json.dumps(result, indent=2) + "\n")
+    figures = [plot_fig7(result["modes"], out / "fig7.png")]
+    visits = result.get("visits")
+    if visits:
+        figures.append(plot_fig11(rows, out / "fig11.png", visits["predicted"], visits["manual"]))
+    return [*files, *figures, write_report(result, out, figures)]

@@ -32,9 +32,8 @@ from telecam.errors import ConfigError, TelecamError, UnknownChoiceError
 from telecam.sim import FinishedAttempt, Workplace
 from telecam.station.rules import SessionState
 from telecam.station.session import Session
-from telecam.study.design import TrialSpec, masks_flights
+from telecam.study.design import TrialSpec, lay_out, masks_flights
 from telecam.study.measures import trial_row
-from telecam.study.runner import lay_out
 
 __all__ = ["SETUP_KINDS", "OnTrial", "StudyTrial", "TrialSetup", "study_trial"]
 

@@ -14,9 +14,9 @@ from telecam.geometry.spherical import Viewpoint
 from telecam.sim.workplace import Workplace
 from telecam.study.design import TrialSpec
 from telecam.study.measures import TRIAL_COLUMNS
-from telecam.study.participant import SimulatedParticipant
-from telecam.study.runner import make_camera, run_trial
-from telecam.study.styles import ARCHETYPES, Participant
+from telecam.study.simulated.participant import SimulatedParticipant
+from telecam.study.simulated.runner import make_camera, run_trial
+from telecam.study.simulated.styles import ARCHETYPES, Participant
 
 SPEC = TrialSpec("top-place", 1, Viewpoint.from_degrees(55.0, 10.0))
 

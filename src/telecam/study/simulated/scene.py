@@ -14,13 +14,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from telecam.geometry.spherical import Viewpoint
+from telecam.study.design import STUDY_MODES
 
 __all__ = ["DECISION_DT", "STUDY_MODES", "WAIT", "Action", "ActionKind", "Scene"]
 
 DECISION_DT = 0.1
 """Seconds between two decisions of a participant (physics runs at its own 2 ms step)."""
-STUDY_MODES = ("manual", "random", "dynamic", "auto", "assist")
-"""The camera modes a participant can work with (those of :mod:`telecam.camera`)."""
 
 FloatArray = NDArray[np.float64]
 ActionKind = Literal["wait", "move", "request", "trackpad", "final"]

@@ -30,7 +30,7 @@ from telecam.geometry.spherical import Viewpoint, rad, spherical_to_directions, 
 from telecam.operators.preference import choice_probabilities, feasible_modes, ideal_modes, mode_distances
 from telecam.operators.scenario import APPROACH, DESCEND, LATERAL, ROTATE
 from telecam.operators.style import OperatorStyle
-from telecam.study.perception import Belief
+from telecam.study.simulated.perception import Belief
 
 __all__ = [
     "ARRIVE_DEG",

@@ -1,8 +1,8 @@
 """Running trials: a simulated participant, a camera mode and the MuJoCo workplace in one loop.
 
-Every :data:`~telecam.study.participant.DECISION_DT` seconds the runner shows the participant
-the :class:`~telecam.study.participant.Scene` (geometry read from the workplace; nothing is
-rendered), and applies its :class:`~telecam.study.participant.Action` through the station's own
+Every :data:`~telecam.study.simulated.participant.DECISION_DT` seconds the runner shows the participant
+the :class:`~telecam.study.simulated.participant.Scene` (geometry read from the workplace; nothing is
+rendered), and applies its :class:`~telecam.study.simulated.participant.Action` through the station's own
 workplace-camera bridge (:class:`~telecam.camera.driver.CameraDriver`): gripper commands in the
 viewing frame, the camera mode's tick with the trackpad or a view request, and the final actions
 ``close_gripper`` / ``open_gripper``. The physics runs at its
@@ -27,12 +27,12 @@ from telecam.model.api import Predictor
 from telecam.sim.commands import GripperCommand
 from telecam.sim.scripted import RELEASE_GAP
 from telecam.sim.workplace import Workplace
-from telecam.study.design import TrialSpec, masks_flights
+from telecam.study.design import TrialSpec, lay_out, masks_flights
 from telecam.study.measures import trial_row
-from telecam.study.participant import SimulatedParticipant
-from telecam.study.scene import DECISION_DT, Action, Scene
+from telecam.study.simulated.participant import SimulatedParticipant
+from telecam.study.simulated.scene import DECISION_DT, Action, Scene
 
-__all__ = ["MAX_TRIAL_S", "TrialRun", "lay_out", "make_camera", "run_trial", "scene_of"]
+__all__ = ["MAX_TRIAL_S", "TrialRun", "make_camera", "run_trial", "scene_of"]
 
 MAX_TRIAL_S = 180.0
 """A trial still running after this many simulated seconds ends as a failure."""
@@ -57,12 +57,6 @@ def make_camera(mode: str, predictor: Predictor | None, rng: np.random.Generator
     if mode in ("auto", "assist") and predictor is None:
         raise ConfigError(f"study: camera mode {mode!r} needs a viewpoint model (train one or pass --model)")
     return make_controller(mode, predictor=predictor, rng=rng, **settings)
-
-
-def lay_out(wp: Workplace, spec: TrialSpec) -> None:
-    """Reset ``wp`` for a new trial of ``spec``: its cube layout (``layout_seed``; ``None``: the
-    task's fixed one) and initial view (``None``: the task's)."""
-    wp.reset(spec.layout_seed, randomize=spec.layout_seed is not None, view=spec.view)
 
 
 def _wrap(a: float, period: float) -> float:

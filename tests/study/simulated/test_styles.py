@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from telecam.errors import ConfigError, UnknownChoiceError
-from telecam.study.styles import ARCHETYPES, ParticipantStyle, draw_participants, get_archetype
+from telecam.study.simulated.styles import ARCHETYPES, ParticipantStyle, draw_participants, get_archetype
 
 
 def test_draw_is_seeded_and_balanced() -> None:

@@ -7,8 +7,8 @@ from telecam.camera.modes import manual_step
 from telecam.geometry.region import DEFAULT_REGION
 from telecam.geometry.spherical import Viewpoint
 from telecam.operators.scenario import APPROACH, DESCEND, LATERAL, ROTATE
-from telecam.study.habits import preferred_view, trackpad_towards, view_family
-from telecam.study.styles import ARCHETYPES
+from telecam.study.simulated.habits import preferred_view, trackpad_towards, view_family
+from telecam.study.simulated.styles import ARCHETYPES
 
 
 @pytest.mark.parametrize(
@@ -44,8 +44,8 @@ def test_trackpad_flight_reaches_its_goal_through_the_manual_mode() -> None:
 
 
 def test_uncertain_direction_weighs_by_the_tolerances() -> None:
-    from telecam.study.habits import uncertain_direction
-    from telecam.study.perception import Belief
+    from telecam.study.simulated.habits import uncertain_direction
+    from telecam.study.simulated.perception import Belief
 
     b = Belief(np.zeros(3), 0.01, 0.0, 0.001)
     b.cov = np.array([[1.0, 0.0, 0.9], [0.0, 0.2, 0.0], [0.9, 0.0, 1.0]]) * 1e-4  # x and z doubted together

@@ -1,19 +1,18 @@
 """The paper's pipeline, closed in simulation: demonstrations, training, the study, the analysis.
 
-1. the participants (seeded, :func:`~telecam.study.styles.draw_participants`) each fly
+1. the participants (seeded, :func:`~telecam.study.simulated.styles.draw_participants`) each fly
    ``demo_trials`` manual trials on random layouts; their attempts become telecam-sequence v1
    records (through the workplace's recorder, i.e. :func:`telecam.data.state.record_attempt`);
 2. a viewpoint model (the default :class:`~telecam.model.config.ModelConfig`, 3 x 256) is
    trained on those records (:func:`telecam.training.loop.train_network`), unless a model is given
    or no condition needs one;
-3. every participant runs the design (:mod:`telecam.study.sessions`), the model fixed;
+3. every participant runs the design (:mod:`telecam.study.simulated.sessions`), the model fixed;
 4. the trial table is analysed (:func:`telecam.study.analysis.analyze`), and with ``out`` the
    table, the records, the model, the figures and the report are written there.
 """
 
 from __future__ import annotations
 
-import json
 import os
 import tempfile
 import time
@@ -31,12 +30,11 @@ from telecam.errors import ConfigError
 from telecam.model.api import Predictor
 from telecam.study.analysis import analyze
 from telecam.study.design import StudyDesign
-from telecam.study.perception import PerceptionModel
-from telecam.study.plots import plot_fig7, plot_fig11
-from telecam.study.report import write_report
-from telecam.study.runner import MAX_TRIAL_S
-from telecam.study.sessions import Job, PredictorSource, run_jobs
-from telecam.study.styles import draw_participants
+from telecam.study.report import write_analysis
+from telecam.study.simulated.perception import PerceptionModel
+from telecam.study.simulated.runner import MAX_TRIAL_S
+from telecam.study.simulated.sessions import Job, PredictorSource, run_jobs
+from telecam.study.simulated.styles import draw_participants
 from telecam.training.config import TrainConfig
 
 __all__ = [
@@ -45,7 +43,6 @@ __all__ = [
     "StudyRun",
     "run_study",
     "train_on_records",
-    "write_analysis",
     "write_outputs",
 ]
 
@@ -192,19 +189,6 @@ def write_outputs(run: StudyRun, out: Path) -> list[Path]:
         files.append(out / "demonstration_trials.csv")
         pd.DataFrame(run.demo_rows).to_csv(files[-1], index=False)
     return files + write_analysis(run.result, run.rows, out)
-
-
-def write_analysis(result: dict[str, Any], rows: Any, out: Path) -> list[Path]:
-    """Write ``result.json``, ``fig7.png``, ``fig11.png`` (when there is a predicting condition
-    and ``manual``) and ``report.html`` into ``out``, from the ``result`` of the trial ``rows``."""
-    out.mkdir(parents=True, exist_ok=True)
-    files = [out / "result.json"]
-    files[0].write_text(json.dumps(result, indent=2) + "\n")
-    figures = [plot_fig7(result["modes"], out / "fig7.png")]
-    visits = result.get("visits")
-    if visits:
-        figures.append(plot_fig11(rows, out / "fig11.png", visits["predicted"], visits["manual"]))
-    return [*files, *figures, write_report(result, out, figures)]
 
 
 def _stage(progress: Progress | None, name: str) -> Callable[[int, int], None] | None:

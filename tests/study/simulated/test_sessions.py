@@ -7,10 +7,10 @@ import pytest
 
 from telecam.errors import ConfigError
 from telecam.study.design import make_design
-from telecam.study.perception import PerceptionModel
-from telecam.study.pipeline import PipelineConfig, run_study
-from telecam.study.sessions import Job, run_jobs
-from telecam.study.styles import draw_participants
+from telecam.study.simulated.perception import PerceptionModel
+from telecam.study.simulated.pipeline import PipelineConfig, run_study
+from telecam.study.simulated.sessions import Job, run_jobs
+from telecam.study.simulated.styles import draw_participants
 
 DESIGN = make_design("study1", participants=2, trials=1, modes=("manual", "random"), tasks=("top-place",), seed=3)
 PEOPLE = draw_participants(2, np.random.default_rng(1))

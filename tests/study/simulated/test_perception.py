@@ -5,7 +5,7 @@ import pytest
 
 from telecam.errors import ConfigError
 from telecam.geometry.spherical import Viewpoint
-from telecam.study.perception import Belief, Eye, PerceptionModel, viewing_frame
+from telecam.study.simulated.perception import Belief, Eye, PerceptionModel, viewing_frame
 
 CENTRE = np.zeros(3)
 

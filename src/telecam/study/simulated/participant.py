@@ -1,10 +1,10 @@
 """The simulated participant: it sees the workplace through the camera and acts, 10 times a second.
 
-Each decision (``step``) takes a :class:`~telecam.study.scene.Scene` (what is on the screen, as
-geometry) and returns an :class:`~telecam.study.scene.Action` for the next ``DECISION_DT``
+Each decision (``step``) takes a :class:`~telecam.study.simulated.scene.Scene` (what is on the screen, as
+geometry) and returns an :class:`~telecam.study.simulated.scene.Action` for the next ``DECISION_DT``
 seconds, the same choices a person has in the station:
 
-1. it looks (:class:`~telecam.study.perception.Eye`), unless the frame is masked, and fuses
+1. it looks (:class:`~telecam.study.simulated.perception.Eye`), unless the frame is masked, and fuses
    the look into its belief of the error;
 2. while an automatic flight is under way it waits; in ``assist``, one reaction time into the
    flight, it keeps it if it heads near a view it would choose (:func:`accept_angle` of its
@@ -27,7 +27,7 @@ from telecam.errors import UnknownChoiceError
 from telecam.geometry.distance import angle_between
 from telecam.geometry.region import DEFAULT_REGION, FeasibleRegion
 from telecam.geometry.spherical import Viewpoint, rad
-from telecam.study.habits import (
+from telecam.study.simulated.habits import (
     INFO_WEIGHT,
     accept_angle,
     angle_to_modes,
@@ -35,10 +35,10 @@ from telecam.study.habits import (
     trackpad_towards,
     uncertain_direction,
 )
-from telecam.study.hand import Stage, StuckDetector, execute, gripper_command
-from telecam.study.perception import Belief, Eye, PerceptionModel, yaw_visibility
-from telecam.study.scene import DECISION_DT, STUDY_MODES, WAIT, Action, Scene
-from telecam.study.styles import Participant
+from telecam.study.simulated.hand import Stage, StuckDetector, execute, gripper_command
+from telecam.study.simulated.perception import Belief, Eye, PerceptionModel, yaw_visibility
+from telecam.study.simulated.scene import DECISION_DT, STUDY_MODES, WAIT, Action, Scene
+from telecam.study.simulated.styles import Participant
 
 __all__ = ["SimulatedParticipant"]
 

@@ -14,7 +14,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from telecam.study.styles import ParticipantStyle
+from telecam.study.simulated.styles import ParticipantStyle
 
 __all__ = ["HOVER_M", "MOTOR_FLOOR_M_S", "STUCK_S", "Stage", "StuckDetector", "execute", "gripper_command"]
 
@@ -37,7 +37,7 @@ def gripper_command(
     """The intended world velocity (3,) m/s and yaw rate (rad/s) for the believed ``error``
     (goal - point, metres) and yaw error (rad) in ``stage``.
 
-    >>> from telecam.study.styles import ARCHETYPES
+    >>> from telecam.study.simulated.styles import ARCHETYPES
     >>> v, w = gripper_command("align", np.array([0.002, 0.0, 0.0]), 0.0, np.full(3, 0.005), ARCHETYPES["expert"])
     >>> v.round(4).tolist(), w
     ([0.006, 0.0, 0.0], 0.0)

@@ -26,12 +26,11 @@ from telecam.data.record import ControlSequence
 from telecam.geometry.spherical import Viewpoint
 from telecam.model.api import Predictor
 from telecam.sim.workplace import Workplace
-from telecam.study.design import StudyDesign, TrialSpec
-from telecam.study.participant import SimulatedParticipant
-from telecam.study.perception import PerceptionModel
-from telecam.study.runner import MAX_TRIAL_S, make_camera, run_trial
-from telecam.study.scene import STUDY_MODES
-from telecam.study.styles import Participant
+from telecam.study.design import STUDY_MODES, StudyDesign, TrialSpec
+from telecam.study.simulated.participant import SimulatedParticipant
+from telecam.study.simulated.perception import PerceptionModel
+from telecam.study.simulated.runner import MAX_TRIAL_S, make_camera, run_trial
+from telecam.study.simulated.styles import Participant
 
 __all__ = ["DEMO_KEY", "Job", "PredictorSource", "run_jobs"]
 
