@@ -33,6 +33,7 @@ from telecam.camera.settings import MODES
 from telecam.sim.tasks import TASKS
 from telecam.station.auth import AccessMiddleware, AccessPolicy
 from telecam.station.extensions import Extension
+from telecam.station.outbound import Error, Hello, Rejected
 from telecam.station.protocol import Ack, ProtocolError, parse_message
 from telecam.station.service import Station
 from telecam.station.sessions import SessionHandle, SessionLimitError, SessionRegistry, valid_session_id
@@ -105,12 +106,12 @@ def _call_soon(loop: asyncio.AbstractEventLoop, callback: Callable[[], object]) 
         loop.call_soon_threadsafe(callback)
 
 
-def _hello(station: Station, handle: SessionHandle, resumed: bool) -> dict[str, Any]:
+def _hello(station: Station, handle: SessionHandle, resumed: bool) -> Hello:
     s, c = handle.session, station.config
-    return {"type": "hello", "session": handle.id, "resumed": resumed, "tasks": list(TASKS), "modes": list(MODES),
-            "task": s.task, "mode": s.mode, "width": c.width, "height": c.height, "fps": c.fps,
-            "model_version": station.serving.version, "swap_every": c.swap_every, "alternatives": c.alternatives,
-            "training": station.trainer is not None}  # fmt: skip
+    return Hello(session=handle.id, resumed=resumed, tasks=list(TASKS), modes=list(MODES), task=s.task,
+                 mode=s.mode, width=c.width, height=c.height, fps=c.fps, model_version=station.serving.version,
+                 swap_every=c.swap_every, alternatives=c.alternatives,
+                 training=station.trainer is not None)  # fmt: skip
 
 
 async def _session_socket(station: Station, ws: WebSocket) -> None:
@@ -119,7 +120,7 @@ async def _session_socket(station: Station, ws: WebSocket) -> None:
     try:
         handle, resumed = station.registry.open(sid if valid_session_id(sid) else None)
     except SessionLimitError as e:
-        await ws.send_text(json.dumps({"type": "error", "message": str(e)}))
+        await ws.send_text(json.dumps(Error(message=str(e)).dump()))
         await ws.close(CLOSE_FULL)
         return
     await serve_session(station, ws, station.registry, handle, resumed)
@@ -140,7 +141,7 @@ async def serve_session(
     if not ready or handle.runner.error is not None:
         reason = f"the session could not start: {handle.runner.error}"
         registry.discard(handle)
-        await ws.send_text(json.dumps({"type": "error", "message": reason}))
+        await ws.send_text(json.dumps(Error(message=reason).dump()))
         await ws.close(CLOSE_FAILED)
         return
     loop = asyncio.get_running_loop()
@@ -155,7 +156,7 @@ async def serve_session(
     handle.frames.bind(loop)
     handle.outbox.bind(loop)
     registry.attach(handle, connection, kick)
-    await ws.send_text(json.dumps({**_hello(station, handle, resumed), **(hello or {})}))
+    await ws.send_text(json.dumps({**_hello(station, handle, resumed).dump(), **(hello or {})}))
     window = _Window()
     tasks = [
         asyncio.create_task(_receive(ws, handle, window)),
@@ -173,7 +174,7 @@ async def serve_session(
     if ending:
         code, reason = ending[0]
         with contextlib.suppress(Exception):
-            await ws.send_text(json.dumps({"type": "error", "message": reason}))
+            await ws.send_text(json.dumps(Error(message=reason).dump()))
             await ws.close(code)
 
 
@@ -197,7 +198,7 @@ async def _receive(ws: WebSocket, handle: SessionHandle, window: _Window) -> Non
             session.rejected += 1
             log.info("session %s: dropped a message: %s", session.id[:8], e)
             if replies.take():
-                await ws.send_text(json.dumps({"type": "rejected", "reason": str(e)}))
+                await ws.send_text(json.dumps(Rejected(reason=str(e)).dump()))
             continue
         if isinstance(message, Ack):
             window.acked(message.frame)

@@ -33,6 +33,7 @@ from telecam.camera.driver import CameraDriver
 from telecam.geometry.spherical import Viewpoint
 from telecam.lifecycle.serving import VersionedPredictor
 from telecam.sim import GripperCommand, Workplace
+from telecam.station.outbound import CameraEvent, Prediction
 
 __all__ = ["CameraLink", "alternatives_settings"]
 
@@ -75,7 +76,7 @@ class CameraLink:
         self.driver = CameraDriver(self.controller)
         self._post = post
         self._reject = reject
-        self.prediction: dict[str, Any] | None = None
+        self.prediction: Prediction | None = None
         """The last ``prediction`` message of the current attempt (``None`` after :meth:`forget`)."""
 
     @property
@@ -153,19 +154,19 @@ class CameraLink:
         elif tick.event == "ignored":
             self._reject("view request ignored: the gripper is moving")
         else:
-            self._post({"type": "camera", "event": tick.event}, None)
+            self._post(CameraEvent(event=tick.event).dump(), None)
 
     def _prediction(self, controller: FlightController, why: str) -> None:
         path = controller.path
         if path is None:
             return
         theta, phi = path.goal.degrees
-        msg: dict[str, Any] = {"type": "prediction", "why": why, "mode": self.mode, "theta": round(theta, 2),
-                               "phi": round(phi, 2), "version": None, "score": None}  # fmt: skip
+        fields: dict[str, Any] = {"version": None, "score": None}
         if isinstance(controller, AutoCamera):
             ranked, index = controller.alternatives, controller.alternative_index
-            msg.update(version=self.predictor.last_version, alternatives=len(ranked), index=index)
-            if ranked:
-                msg["score"] = round(ranked[index].score, 4)
+            score = round(ranked[index].score, 4) if ranked else None
+            fields = {"version": self.predictor.last_version, "score": score, "alternatives": len(ranked),
+                      "index": index}  # fmt: skip
+        msg = Prediction(why=why, mode=self.mode, theta=round(theta, 2), phi=round(phi, 2), **fields)
         self.prediction = msg
-        self._post(msg, None)
+        self._post(msg.dump(), None)

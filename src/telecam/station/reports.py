@@ -1,4 +1,4 @@
-"""What the page and the database are told about a session: JSON-ready, degrees at the edge.
+"""What the page and the database are told about a session: typed messages, degrees at the edge.
 
 - :func:`status_message`: the session now (sent a few times per second);
 - :func:`attempt_meta`: the ``meta`` of a finished attempt's record (who, which mode, which
@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 from telecam.geometry.rotations import quat_to_yaw
 from telecam.geometry.spherical import Viewpoint, deg
 from telecam.sim import FinishedAttempt, TrialResult, Workplace
+from telecam.station.outbound import CameraStatus, GripperStatus, Outcome, Prediction, Status
 
 __all__ = ["attempt_meta", "outcome_message", "status_message"]
 
@@ -24,64 +25,47 @@ def _round(values: NDArray[np.float64], digits: int = 4) -> list[float]:
     return [round(float(v), digits) for v in values]
 
 
-def status_message(wp: Workplace, view: Viewpoint, **fields: Any) -> dict[str, Any]:
+def status_message(wp: Workplace, view: Viewpoint, *, stationary: bool, **fields: Any) -> Status:
     """The ``status`` message: the workplace's clock and phase, the gripper (position m, yaw deg,
-    opening m), the camera ``view`` about the target (deg, m) and position (m), plus ``fields``."""
+    opening m, whether ``stationary``), the camera ``view`` about the target (deg, m) and position
+    (m), plus the session's ``fields`` (see :class:`~telecam.station.outbound.Status`)."""
     g = wp.gripper()
     theta, phi = view.degrees
-    return {
-        "type": "status",
-        "time": round(wp.time, 3),
-        "phase": wp.phase,
-        **fields,
-        "gripper": {
-            "position": _round(g.position),
-            "yaw_deg": round(float(deg(quat_to_yaw(g.quaternion))), 2),
-            "opening": round(g.opening, 4),
-        },
-        "camera": {
-            "theta": round(theta, 2),
-            "phi": round(phi, 2),
-            "r": round(view.r, 4),
-            "position": _round(wp.camera_position),
-        },
-    }
+    gripper = GripperStatus(position=_round(g.position), yaw_deg=round(float(deg(quat_to_yaw(g.quaternion))), 2),
+                            opening=round(g.opening, 4), stationary=stationary)  # fmt: skip
+    camera = CameraStatus(theta=round(theta, 2), phi=round(phi, 2), r=round(view.r, 4),
+                          position=_round(wp.camera_position))  # fmt: skip
+    return Status(time=round(wp.time, 3), phase=wp.phase, **fields, gripper=gripper, camera=camera)
 
 
 def attempt_meta(
-    mode: str, session: str, trial: int, prediction: dict[str, Any] | None, **study: str | int
+    mode: str, session: str, trial: int, prediction: Prediction | None, **study: str | int
 ) -> dict[str, Any]:
     """A station record's ``meta``: ``source``, ``camera_mode``, ``session`` (id prefix), ``trial``,
     and, when the attempt flew to a model's view, ``model_version`` and ``predicted`` ``[theta, phi]`` deg;
     ``study``: what a study session adds (``study``, ``participant``, ``study_step``, ``study_kind``).
 
-    >>> attempt_meta("assist", "abcd1234", 2, {"version": 3, "theta": 40.0, "phi": 10.0})["model_version"]
+    >>> flown = Prediction(why="request", mode="auto", theta=40.0, phi=10.0, version=3, score=0.9)
+    >>> attempt_meta("assist", "abcd1234", 2, flown)["model_version"]
     3
     >>> attempt_meta("manual", "abcd1234", 1, None, participant="P07", study_step=12)["participant"]
     'P07'
     """
     meta: dict[str, Any] = {"source": "station", "camera_mode": mode, "session": session, "trial": trial, **study}
     if prediction is not None:
-        meta["model_version"] = prediction["version"]
-        meta["predicted"] = [prediction["theta"], prediction["phi"]]
+        meta["model_version"] = prediction.version
+        meta["predicted"] = [prediction.theta, prediction.phi]
     return meta
 
 
 def outcome_message(
     attempt: FinishedAttempt, trial: TrialResult, record_id: str | None, model_version: int | None
-) -> dict[str, Any]:
+) -> Outcome:
     """The ``trial`` message after a final action: the attempt's ``action``, ``success`` and ``iou``;
     the trial's ``done``, ``trial_success`` and times (s); the ``record`` id (``None``: not recorded)."""
-    return {
-        "type": "trial",
-        "action": attempt.action,
-        "success": attempt.success,
-        "iou": None if attempt.iou is None else round(attempt.iou, 4),
-        "done": trial.done,
-        "trial_success": trial.success,
-        "task_time": round(trial.task_time, 3),
-        "camera_time": round(trial.camera_time, 3),
-        "manipulation_time": round(trial.task_time - trial.camera_time, 3),
-        "record": record_id,
-        "model_version": model_version,
-    }
+    return Outcome(
+        action=attempt.action, success=attempt.success, iou=None if attempt.iou is None else round(attempt.iou, 4),
+        done=trial.done, trial_success=trial.success, task_time=round(trial.task_time, 3),
+        camera_time=round(trial.camera_time, 3), manipulation_time=round(trial.task_time - trial.camera_time, 3),
+        record=record_id, model_version=model_version,
+    )  # fmt: skip

@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 
+from telecam.station.outbound import Error
 from telecam.station.protocol import FrameHeader, pack_frame
 from telecam.station.session import Session
 from telecam.station.streaming import FramePacer, LatestFrame, Outbox, RateMeter, encode_jpeg
@@ -110,9 +111,9 @@ class SessionRunner:
                 except Exception:
                     failures += 1
                     log.exception("session %s: tick failed (%d in a row)", session.id[:8], failures)
-                    self.outbox.post({"type": "error", "message": "internal error in the simulation step"}, None)
+                    self.outbox.post(Error(message="internal error in the simulation step").dump(), None)
                     if failures >= MAX_FAILURES:
-                        self.outbox.post({"type": "error", "message": "session stopped after repeated errors"}, None)
+                        self.outbox.post(Error(message="session stopped after repeated errors").dump(), None)
                         break
                 last = now
                 if now - last_status >= STATUS_PERIOD_S:

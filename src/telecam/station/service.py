@@ -27,6 +27,7 @@ from telecam.model.api import Predictor
 from telecam.model.config import ModelConfig
 from telecam.station.config import StationConfig
 from telecam.station.extensions import Extension
+from telecam.station.outbound import Error, ModelSwap, Recorded
 from telecam.station.session import Session
 from telecam.station.sessions import SessionHandle, SessionRegistry, new_handle
 from telecam.station.streaming import Outbox, RateMeter
@@ -167,7 +168,7 @@ class Station:
         except TelecamError as e:
             log.error("record %s not stored: %s", record.id, e)
             if outbox is not None:
-                outbox.post({"type": "error", "message": f"record not stored: {e}"}, None)
+                outbox.post(Error(message=f"record not stored: {e}").dump(), None)
             return
         except Exception:
             log.exception("record %s not stored", record.id)
@@ -179,7 +180,7 @@ class Station:
         self.serving.recorded()
         self._poke.set()
         if post is not None:
-            post({"type": "recorded", "id": record.id, "row": row, "total": self.store.count(), "late": late})
+            post(Recorded(id=record.id, row=row, total=self.store.count(), late=late).dump())
 
     def _retry_unsaved(self) -> None:
         """In the writer thread: store the kept records, oldest first, while the store takes them."""
@@ -198,13 +199,13 @@ class Station:
                 version = None
             if version is not None:
                 for h in self.registry.handles():
-                    h.outbox.post({"type": "model", "version": version, "swaps": self.serving.swaps}, None)
+                    h.outbox.post(ModelSwap(version=version, swaps=self.serving.swaps).dump(), None)
             if self.unsaved.due():
                 self._writer.submit(self._retry_unsaved)
             said = self.trainer.supervise() if self.trainer is not None else None
             if said is not None:  # the trainer died, was restarted or given up: every page hears it
                 for h in self.registry.handles():
-                    h.outbox.post({"type": "error", "message": said}, None)
+                    h.outbox.post(Error(message=said).dump(), None)
             if waited >= REAP_EVERY_S:
                 waited = 0.0
                 for registry in self.registries():

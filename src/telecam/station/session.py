@@ -46,6 +46,7 @@ from telecam.sim.tasks import TASKS
 from telecam.station.camera_link import CameraLink
 from telecam.station.config import StationConfig
 from telecam.station.control import AlternatingControl, Owner
+from telecam.station.outbound import Rejected, TrialStart
 from telecam.station.protocol import Control, Message, NextView, Request, Reset, Toggle
 from telecam.station.reports import attempt_meta, outcome_message, status_message
 from telecam.station.rules import FreePlay, TrialRules
@@ -233,16 +234,15 @@ class Session:
         """Tell the page (and the log) that something it asked for was refused."""
         self.rejected += 1
         log.info("session %s: refused: %s", self.id[:8], reason)
-        self._post({"type": "rejected", "reason": reason}, None)
+        self._post(Rejected(reason=reason).dump(), None)
 
     def status(self) -> dict[str, Any]:
         """The session now, for the page (see :func:`telecam.station.reports.status_message`)."""
         wp = self.workplace
-        msg = status_message(wp, self.link.view(wp), task=self.task, mode=self.mode, trial=self.trial,
-                             owner=self.control.owner, flying=self.flying, masked=self.masked, seq=self.applied_seq,
-                             model_version=self.serving.version, recorded=self.recorded)  # fmt: skip
-        msg["gripper"]["stationary"] = self.control.stationary
-        return msg
+        return status_message(wp, self.link.view(wp), stationary=self.control.stationary, task=self.task,
+                              mode=self.mode, trial=self.trial, owner=self.control.owner, flying=self.flying,
+                              masked=self.masked, seq=self.applied_seq, model_version=self.serving.version,
+                              recorded=self.recorded).dump()  # fmt: skip
 
     # -- messages -----------------------------------------------------------------------------------
     def _handle(self, message: Message) -> None:
@@ -288,7 +288,7 @@ class Session:
         self.control.forget_motion()
         self.trial += 1
         self.rules.started(self)
-        self._post({"type": "trial_start", "trial": self.trial, "task": self.task, "mode": self.mode}, None)
+        self._post(TrialStart(trial=self.trial, task=self.task, mode=self.mode).dump(), None)
 
     def _final_action(self) -> None:
         wp = self.workplace
@@ -306,11 +306,11 @@ class Session:
             record = wp.record_attempt(attempt, id=record_id, meta=meta)
         except TelecamError as e:
             self.reject(f"attempt not recorded: {e}")
-            self._post(outcome_message(attempt, wp.trial, None, meta.get("model_version")), None)
+            self._post(outcome_message(attempt, wp.trial, None, meta.get("model_version")).dump(), None)
         else:
             self.recorded += 1
             self._record(record)
-            self._post(outcome_message(attempt, wp.trial, record_id, meta.get("model_version")), None)
+            self._post(outcome_message(attempt, wp.trial, record_id, meta.get("model_version")).dump(), None)
         self.link.forget()
         self.rules.finished(self, attempt, view)
 

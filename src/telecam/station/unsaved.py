@@ -25,6 +25,7 @@ from typing import Any
 
 from telecam.data.jsonl import write_sequences
 from telecam.data.record import ControlSequence
+from telecam.station.outbound import Error
 
 __all__ = ["MAX_UNSAVED", "RETRY_S", "UnsavedRecords"]
 
@@ -61,7 +62,7 @@ class UnsavedRecords:
             waiting = len(self._items)
         log.error("record %s not saved yet (%s); %d waiting", record.id, error, waiting)
         if post is not None:
-            post({"type": "error", "message": f"record {record.id} not saved yet ({error}); kept, retrying"})
+            post(Error(message=f"record {record.id} not saved yet ({error}); kept, retrying").dump())
         if overflow:
             self.spill([r for r, _ in overflow])
 
@@ -94,7 +95,7 @@ class UnsavedRecords:
                     self._items.popleft()
                 log.error("record %s dropped from the unsaved ones: %s", record.id, e)
                 if post is not None:
-                    post({"type": "error", "message": f"record {record.id} not stored: {e}"})
+                    post(Error(message=f"record {record.id} not stored: {e}").dump())
                 continue
             with self._lock:
                 self._items.popleft()

@@ -35,6 +35,7 @@ from telecam.lab.web.pages import state_message
 from telecam.lab.web.requests import Submit
 from telecam.lab.web.trial import SETUP_KINDS, StudyTrial, TrialSetup, study_trial
 from telecam.station.config import StationConfig
+from telecam.station.outbound import Error
 from telecam.station.service import Station
 from telecam.station.session import Session
 from telecam.station.sessions import SessionHandle, SessionRegistry, new_handle
@@ -219,7 +220,7 @@ class StudyDesk:
                 state = self.state(p)
         except TelecamError as e:
             log.error("study: trial of %s at step %d not stored: %s", p, setup.step, e)
-            outbox.post({"type": "error", "message": f"trial not stored: {e}"}, None)
+            outbox.post(Error(message=f"trial not stored: {e}").dump(), None)
             return
         log.info("study: %s finished trial step %d (%s, %s)", p, setup.step, setup.mode, setup.spec.task)
         outbox.post({"type": "study", "completed": setup.step, "measures": _shown(measures), **state}, None)

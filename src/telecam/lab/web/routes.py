@@ -37,6 +37,7 @@ from telecam.lab.web.config import StudyConfig
 from telecam.lab.web.desk import StepConflict, StudyDesk
 from telecam.lab.web.requests import MAX_BODY_BYTES, MAX_STEP, parse_begin, parse_participant_id, parse_submit
 from telecam.station.app import serve_session
+from telecam.station.outbound import Error
 from telecam.station.protocol import ProtocolError
 from telecam.station.service import Station
 from telecam.station.sessions import SessionRegistry
@@ -141,7 +142,7 @@ def add_study_routes(app: FastAPI, station: Station, desk: StudyDesk) -> None:
             step = _step_of(ws.query_params.get("step"))
             handle, resumed = await asyncio.to_thread(desk.open_step, participant, step)
         except TelecamError as e:
-            await ws.send_text(json.dumps({"type": "error", "message": str(e)}))
+            await ws.send_text(json.dumps(Error(message=str(e)).dump()))
             await ws.close(CLOSE_STEP_GONE)
             return
         await serve_session(station, ws, desk.registry, handle, resumed, desk.hello(handle))
