@@ -18,6 +18,7 @@ import threading
 from collections.abc import Callable
 from pathlib import Path
 
+from telecam.checks import check_int
 from telecam.data.state import ManipulationState
 from telecam.errors import ConfigError
 from telecam.model.api import Predictor, ScoredView
@@ -46,8 +47,7 @@ class ServingModel:
     ) -> None:
         if not isinstance(predictor, Predictor):
             raise ConfigError(f"serving model: expected a Predictor, got {type(predictor).__name__}")
-        if isinstance(swap_every, bool) or not isinstance(swap_every, int) or swap_every < 1:
-            raise ConfigError(f"serving model: swap_every must be an integer >= 1, got {swap_every!r}")
+        check_int("serving model: swap_every", swap_every, 1)
         self.swap_every = swap_every
         self._latest = latest
         self._loader = loader

@@ -7,6 +7,7 @@ import string
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from telecam.checks import check_flag, check_int, check_number
 from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.training.config import TrainConfig
 
@@ -110,8 +111,7 @@ class StationConfig:
     def __post_init__(self) -> None:
         if not isinstance(self.host, str) or not self.host.strip():
             raise ConfigError(f"station: host must be an address or a name, got {self.host!r}")
-        if isinstance(self.port, bool) or not isinstance(self.port, int) or not 0 <= self.port <= 65535:
-            raise ConfigError(f"station: port must be an integer in [0, 65535], got {self.port!r}")
+        check_int("station: port", self.port, 0, 65535)
         if self.token is not None:
             t = self.token
             if not isinstance(t, str) or len(t) < MIN_TOKEN_LENGTH or not set(t) <= TOKEN_CHARACTERS:
@@ -148,10 +148,8 @@ class StationConfig:
         if self.mode not in MODES:
             raise UnknownChoiceError("camera mode", self.mode, MODES)
         for name in ("randomize", "train"):
-            if not isinstance(getattr(self, name), bool):
-                raise ConfigError(f"station: {name} must be true or false, got {getattr(self, name)!r}")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise ConfigError(f"station: seed must be an integer >= 0, got {self.seed!r}")
+            check_flag(f"station: {name}", getattr(self, name))
+        check_int("station: seed", self.seed, 0)
         for name in ("db", "model", "train_data", "checkpoints"):
             value = getattr(self, name)
             if value is not None:
@@ -174,13 +172,8 @@ class StationConfig:
 
 
 def _int_in(cfg: StationConfig, name: str, lo: int, hi: int) -> None:
-    v = getattr(cfg, name)
-    if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
-        raise ConfigError(f"station: {name} must be an integer in [{lo}, {hi}], got {v!r}")
+    check_int(f"station: {name}", getattr(cfg, name), lo, hi)
 
 
 def _number_in(cfg: StationConfig, name: str, lo: float, hi: float) -> None:
-    v = getattr(cfg, name)
-    if isinstance(v, bool) or not isinstance(v, int | float) or not lo <= v <= hi:
-        raise ConfigError(f"station: {name} must be a number in [{lo:g}, {hi:g}], got {v!r}")
-    object.__setattr__(cfg, name, float(v))
+    object.__setattr__(cfg, name, check_number(f"station: {name}", getattr(cfg, name), lo, hi))

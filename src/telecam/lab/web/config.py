@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from telecam.checks import check_int
 from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.station.config import StationConfig
 
@@ -65,17 +66,14 @@ class StudyConfig:
             raise UnknownChoiceError("study design", self.design, DESIGNS)
         if self.participant is not None and (not isinstance(self.participant, str) or not self.participant.strip()):
             raise ConfigError(f"station: participant must be an ID such as P07, got {self.participant!r}")
-        if self.trials is not None and (
-            isinstance(self.trials, bool) or not isinstance(self.trials, int) or not 1 <= self.trials <= 100
-        ):
-            raise ConfigError(f"station: study_trials must be an integer in [1, 100], got {self.trials!r}")
+        if self.trials is not None:
+            check_int("station: study_trials", self.trials, 1, 100)
         if self.conditions is not None:
             conditions = self.conditions
             if isinstance(conditions, str) or not all(isinstance(c, str) for c in conditions) or not conditions:
                 raise ConfigError(f"station: study_conditions must be camera mode names, got {conditions!r}")
             object.__setattr__(self, "conditions", tuple(conditions))
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise ConfigError(f"station: seed must be an integer >= 0, got {self.seed!r}")
+        check_int("station: seed", self.seed, 0)
 
 
 def check_station(station: StationConfig) -> None:

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from telecam.camera.settings import MODES, ModeConfig
+from telecam.checks import check_int
 from telecam.errors import ConfigError, TelecamError, UnknownChoiceError
 from telecam.sim import FinishedAttempt, Workplace
 from telecam.station.rules import SessionState
@@ -60,8 +61,7 @@ class TrialSetup:
             raise UnknownChoiceError("study step kind", self.kind, SETUP_KINDS)
         if self.mode not in MODES:
             raise UnknownChoiceError("camera mode", self.mode, MODES)
-        if isinstance(self.step, bool) or not isinstance(self.step, int) or self.step < 0:
-            raise ConfigError(f"study trial setup: step must be an integer >= 0, got {self.step!r}")
+        check_int("study trial setup: step", self.step, 0)
         if not isinstance(self.spec, TrialSpec):
             raise ConfigError(f"study trial setup: spec must be a TrialSpec, got {type(self.spec).__name__}")
 
