@@ -25,9 +25,7 @@ unless given; :meth:`Session.assign` hands it others (a study's next step).
 from __future__ import annotations
 
 import logging
-import threading
 import time
-from collections import deque
 from collections.abc import Callable
 from typing import Any
 
@@ -46,6 +44,7 @@ from telecam.sim.tasks import TASKS
 from telecam.station.camera_link import CameraLink
 from telecam.station.config import StationConfig
 from telecam.station.control import AlternatingControl, Owner
+from telecam.station.inbox import Inbox
 from telecam.station.outbound import Rejected, TrialStart
 from telecam.station.protocol import Control, Message, NextView, Request, Reset, Toggle
 from telecam.station.reports import attempt_meta, outcome_message, status_message
@@ -57,8 +56,6 @@ log = logging.getLogger("telecam.station.session")
 
 MAX_STEP_S = 0.1
 """Most simulated time one step may take (after a stall the simulation does not race to catch up)."""
-INBOX_LIMIT = 512
-"""Messages kept for the next step at most (a flood is cut, oldest first)."""
 
 Post = Callable[[dict[str, Any], str | None], None]
 
@@ -94,11 +91,8 @@ class Session:
         self._run_id = run_id
         self._rng = np.random.default_rng(seed)
         self._clock = clock
-        self._lock = threading.Lock()
-        self._inbox: deque[Message] = deque(maxlen=INBOX_LIMIT)
-        self._release = False
+        self._inbox: Inbox[TrialRules] = Inbox()
         self.rules: TrialRules = rules if rules is not None else FreePlay(config)
-        self._pending: TrialRules | None = None
         self.task = self.rules.task or config.task
         self.mode = self.rules.mode or config.mode
         self.wp: Workplace | None = None
@@ -116,20 +110,18 @@ class Session:
     # -- any thread -----------------------------------------------------------------------------
     def submit(self, message: Message) -> None:
         """Queue a validated message for the next step."""
-        with self._lock:
-            self._inbox.append(message)
+        self._inbox.submit(message)
 
     def assign(self, rules: TrialRules) -> None:
         """Run ``rules`` from the next step on: a new trial starts (also when they are the same),
         with a new workplace or camera only where their task or mode differ."""
-        with self._lock:
-            self._pending = rules
+        self._inbox.assign(rules)
 
     @property
     def assigned(self) -> TrialRules:
         """The rules the session runs, or runs from its next step on (after :meth:`assign`)."""
-        with self._lock:
-            return self._pending if self._pending is not None else self.rules
+        pending = self._inbox.pending()
+        return pending if pending is not None else self.rules
 
     @property
     def alternatives(self) -> int:
@@ -140,9 +132,7 @@ class Session:
     def release(self) -> None:
         """The page went away: drop its queued messages and release every held input (next step);
         the next page counts its inputs from 0 again."""
-        with self._lock:
-            self._inbox.clear()
-            self._release = True
+        self._inbox.release()
 
     # -- the session's thread ---------------------------------------------------------------------
     @property
@@ -177,8 +167,7 @@ class Session:
 
     def open(self) -> None:
         """Build the workplace and the camera mode, and start the first trial."""
-        with self._lock:
-            pending, self._pending = self._pending, None
+        pending = self._inbox.take_rules()
         if pending is not None:
             self.rules = pending
             self.task, self.mode = pending.task or self.task, pending.mode or self.mode
@@ -193,18 +182,14 @@ class Session:
 
     def step(self, elapsed: float) -> None:
         """Apply the queued messages, then advance the simulation by ``elapsed`` wall-clock seconds."""
-        with self._lock:
-            messages = list(self._inbox)
-            self._inbox.clear()
-            release, self._release = self._release, False
-            pending, self._pending = self._pending, None
-        if pending is not None:
-            self.rules = pending
-            self._reset(pending.task, pending.mode)  # a new workplace or camera only where they change
-        if release:
+        batch = self._inbox.take()
+        if batch.rules is not None:
+            self.rules = batch.rules
+            self._reset(batch.rules.task, batch.rules.mode)  # a new workplace or camera only where they change
+        if batch.released:
             self.control.release()
             self.applied_seq = 0
-        for message in messages:
+        for message in batch.messages:
             try:
                 self._handle(message)
             except TelecamError as e:
