@@ -94,7 +94,8 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 
 def cmd_station_bench(args: argparse.Namespace) -> int:
-    from telecam.station.bench import BenchSettings, format_result, run_bench, take_screenshots
+    from telecam.station.bench import BenchSettings, format_result, run_bench
+    from telecam.station.screenshots import take_screenshots
 
     try:
         import playwright.sync_api  # noqa: F401
