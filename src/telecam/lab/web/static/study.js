@@ -1,4 +1,4 @@
-// telecam study page: walks one participant through the plan the station keeps (station/study_app.py).
+// telecam study page: walks one participant through the plan the station keeps (lab/web/routes.py).
 // The station is the source of truth: this page renders its state and sends what the participant
 // did; a reload asks again and lands on the same step. The teleoperation view is app.js's,
 // embedded through window.telecamOptions. Plain JS, no build step.
