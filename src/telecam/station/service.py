@@ -108,8 +108,9 @@ class Station:
                    fixed_model=fixed_model)  # fmt: skip
 
     def extend(self, part: Extension) -> None:
-        """Run ``part`` with the station (see :mod:`telecam.station.extensions`)."""
-        self.extensions.append(part)
+        """Run ``part`` with the station (see :mod:`telecam.station.extensions`; once, however often given)."""
+        if part not in self.extensions:
+            self.extensions.append(part)
 
     def registries(self) -> list[SessionRegistry]:
         """The station's sessions and those of its parts."""
