@@ -1,6 +1,7 @@
 """Command-line flags made from a config dataclass's fields, so that a setting is written once.
 
-A field becomes a flag when its ``metadata`` has a ``help`` (``{default}`` in it is filled in);
+A field becomes a flag when its ``metadata`` has a ``help`` (``{default}`` in it is filled in;
+``None``: a flag with no text);
 ``metavar``, ``choices`` and ``flag`` (the flag's name; by default ``--`` and the field's name
 with dashes) may be given there too. The field's type decides the rest: a ``bool`` that is true
 by default is a ``--no-...`` switch, one false by default a ``--...`` switch; ``int``,
@@ -75,7 +76,7 @@ def add_config_flags(
             continue
         meta = f.metadata
         default = None if f.default is dataclasses.MISSING else f.default  # a required field: None when not given
-        help_ = str(meta["help"]).format(default=default)
+        help_ = None if meta["help"] is None else str(meta["help"]).format(default=default)  # None: no text
         kwargs: dict[str, Any] = {"dest": f.name, "help": help_}
         if hints[f.name] is bool:
             flag = meta.get("flag", f"--no-{f.name.replace('_', '-')}" if default else f"--{f.name.replace('_', '-')}")

@@ -21,6 +21,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     from telecam.cli.fields import add_config_flags
     from telecam.lab.web.config import StudyConfig
     from telecam.model.precision import DEVICES, PRECISIONS
+    from telecam.station.bench import BenchSettings
     from telecam.station.config import StationConfig
 
     p = sub.add_parser("serve", help="the telemanipulation station in the browser (simulation, recording, learning)")
@@ -34,14 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=cmd_export)
 
     p = sub.add_parser("station-bench", help="frames/s in a Chromium tab and the input-to-frame delay")
-    p.add_argument("--width", type=int, default=1280)
-    p.add_argument("--height", type=int, default=720)
-    p.add_argument("--fps", type=float, default=30.0, help="the stream rate asked for")
-    p.add_argument("--seconds", type=float, default=10.0, help="how long to count frames")
-    p.add_argument("--presses", type=int, default=30, help="key presses timed for the delay")
-    p.add_argument("--model", metavar="DIR", help="checkpoint to serve (default: the default model)")
-    p.add_argument("--chromium", default="/usr/bin/chromium", metavar="PATH")
-    p.add_argument("--trainer", action="store_true", help="measure while the online trainer trains")
+    add_config_flags(p, BenchSettings)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--screenshots", metavar="DIR", help="instead: save screenshots of the page (for the docs) to DIR")
     p.set_defaults(func=cmd_station_bench)
@@ -94,6 +88,7 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 
 def cmd_station_bench(args: argparse.Namespace) -> int:
+    from telecam.cli.fields import config_kwargs
     from telecam.station.bench import BenchSettings, format_result, run_bench
     from telecam.station.screenshots import take_screenshots
 
@@ -102,9 +97,8 @@ def cmd_station_bench(args: argparse.Namespace) -> int:
     except ImportError:
         raise ConfigError("station-bench needs Playwright: .venv/bin/pip install -e '.[dev]'") from None
 
-    settings = BenchSettings(width=args.width, height=args.height, fps=args.fps, seconds=args.seconds,
-                             presses=args.presses, model=args.model, chromium=args.chromium,
-                             trainer=args.trainer, warmup_s=8.0 if args.trainer else 2.0)  # fmt: skip
+    warmup = 8.0 if args.trainer else 2.0  # with the trainer: its first round under way first
+    settings = BenchSettings(**config_kwargs(BenchSettings, args), warmup_s=warmup)
     if args.screenshots:
         for path in take_screenshots(settings, args.screenshots):
             print(path)

@@ -27,7 +27,7 @@ import tempfile
 import time
 import urllib.request
 from collections.abc import Iterator
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -67,17 +67,20 @@ class BenchSettings:
     ``presses`` key presses timed; ``model`` served (``None``: the default model); ``trainer``:
     measure with the online trainer busy (the database is seeded with 50 simulated records and,
     with the default model, its 400 demonstrations are the base data, so the first round is
-    still training when the measurement ends)."""
+    still training when the measurement ends). The ``telecam station-bench`` flags are made from
+    the fields' ``metadata`` (:mod:`telecam.cli.fields`)."""
 
-    width: int = 1280
-    height: int = 720
-    fps: float = 30.0
-    seconds: float = 10.0
-    presses: int = 30
+    width: int = field(default=1280, metadata={"help": None})
+    height: int = field(default=720, metadata={"help": None})
+    fps: float = field(default=30.0, metadata={"help": "the stream rate asked for"})
+    seconds: float = field(default=10.0, metadata={"help": "how long to count frames"})
+    presses: int = field(default=30, metadata={"help": "key presses timed for the delay"})
     warmup_s: float = 2.0
-    model: str | None = None
-    chromium: str = CHROMIUM
-    trainer: bool = False
+    model: str | None = field(
+        default=None, metadata={"help": "checkpoint to serve (default: the default model)", "metavar": "DIR"}
+    )
+    chromium: str = field(default=CHROMIUM, metadata={"help": None, "metavar": "PATH"})
+    trainer: bool = field(default=False, metadata={"help": "measure while the online trainer trains"})
 
     def __post_init__(self) -> None:
         if not (self.seconds > 0 and self.presses >= 1 and self.warmup_s >= 0):
