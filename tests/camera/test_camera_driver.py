@@ -65,6 +65,9 @@ def test_dynamic_follows_the_gripper_at_once_with_no_camera_time(wp) -> None:
     assert float(np.linalg.norm(moved - before)) > 1e-3 and np.allclose(driver.look_at, moved)
     assert np.allclose(wp.camera_position, angle.position(moved), atol=1e-6)
     assert wp.trial.camera_time == 0.0
+    t = wp.time
+    driver.step(wp, DT)  # a camera step: dynamic follows at once and the time passes, still no camera time
+    assert wp.time == pytest.approx(t + DT, abs=1e-9) and wp.trial.camera_time == 0.0
     driver.reset()
     assert driver.look_at is None and len(driver.controller.log) == 0
 

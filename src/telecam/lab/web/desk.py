@@ -6,8 +6,9 @@ The :class:`StudyDesk` is the source of truth of where each participant is: thei
 renders :meth:`StudyDesk.state`. The page finishes the steps it can (an intro, a tutorial, a
 break, a questionnaire, the demographics, the ranking: :meth:`StudyDesk.submit`, the answers
 validated and stored before the step completes); a trial finishes in the simulation: its
-participant's session, run by the step's :class:`~telecam.lab.web.trial.StudyTrial`, reports the measures at the
-final action that ends it, and the desk stores them and completes the step.
+participant's session, run by the step's :class:`~telecam.lab.web.trial.StudyTrial` rules,
+reports the measures at the final action that ends it, and the desk stores them and completes
+the step.
 
 Each participant has one session, kept while the page comes and goes; every (re)connection to a
 tutorial or trial step (:meth:`StudyDesk.open_step`) starts that step's trial afresh, so a
