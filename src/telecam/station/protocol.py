@@ -209,10 +209,21 @@ def _no_constant(name: str) -> Any:
     raise ProtocolError(f"not valid JSON ({name} is not a number)")
 
 
+_ORDER = {"unexpected_keyword_argument": 0, "missing": 1}
+
+
+def _precedence(error: Any) -> tuple[int, int, int, str]:
+    """Which of several problems is named: an object's unknown fields (by name), then its missing
+    ones, the outer object's before an inner one's; then the values, in the fields' order."""
+    loc = error["loc"]
+    rank = _ORDER.get(error["type"], 2)
+    return (0 if rank < 2 else 1, len(loc) if rank < 2 else 0, rank, str(loc[-1]) if rank < 2 else "")
+
+
 def _reason(error: ValidationError) -> str:
     """The first of ``error``'s problems in one line: where (``control.seq``, ``gripper.move[0]``) and why."""
     errors = error.errors(include_url=False)
-    first = min(errors, key=lambda e: e["type"] not in ("unexpected_keyword_argument", "missing"))
+    first = min(errors, key=_precedence)
     loc, kind, value = first["loc"], first["type"], first["input"]
     names = [str(x) for x in loc if isinstance(x, str)]
     if kind == "unexpected_keyword_argument" or (kind == "missing" and not isinstance(loc[-1], int)):
