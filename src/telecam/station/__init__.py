@@ -16,7 +16,9 @@ if TYPE_CHECKING:
     from telecam.station.app import create_app
     from telecam.station.auth import AccessMiddleware, AccessPolicy
     from telecam.station.config import StationConfig, is_loopback
+    from telecam.station.extensions import Extension
     from telecam.station.protocol import FrameHeader, ProtocolError, pack_frame, parse_message, unpack_frame
+    from telecam.station.rules import FreePlay, TrialRules
     from telecam.station.server import ThreadedServer, serve, station_url
     from telecam.station.service import Station
     from telecam.station.session import Session
@@ -27,6 +29,9 @@ _WHERE = {
     "AccessPolicy": "auth",
     "StationConfig": "config",
     "is_loopback": "config",
+    "Extension": "extensions",
+    "FreePlay": "rules",
+    "TrialRules": "rules",
     "FrameHeader": "protocol",
     "ProtocolError": "protocol",
     "pack_frame": "protocol",
@@ -42,12 +47,15 @@ _WHERE = {
 __all__ = [
     "AccessMiddleware",
     "AccessPolicy",
+    "Extension",
     "FrameHeader",
+    "FreePlay",
     "ProtocolError",
     "Session",
     "Station",
     "StationConfig",
     "ThreadedServer",
+    "TrialRules",
     "create_app",
     "is_loopback",
     "pack_frame",
