@@ -2,8 +2,8 @@
 
 Routes: ``GET /`` (the page), ``/static/*`` (its script and style), ``GET /api/health``,
 ``GET /api/stats`` (see :meth:`telecam.station.service.Station.stats`) and the websocket
-``/ws?session=ID``; in the study mode also ``/study`` and ``/study/...``
-(:mod:`telecam.station.study_app`). Every request passes
+``/ws?session=ID``, and the routes of the parts given as ``extensions``
+(:mod:`telecam.station.extensions`; the studies with people add ``/study``). Every request passes
 :class:`~telecam.station.auth.AccessMiddleware` first.
 
 Per websocket three tasks run: the receiver validates each message (junk is dropped with a
@@ -20,7 +20,7 @@ import contextlib
 import json
 import logging
 import time
-from collections.abc import AsyncIterator, Callable
+from collections.abc import AsyncIterator, Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +32,8 @@ from starlette.websockets import WebSocketDisconnect
 from telecam.camera.settings import MODES
 from telecam.sim.tasks import TASKS
 from telecam.station.auth import AccessMiddleware, AccessPolicy
+from telecam.station.extensions import Extension
+from telecam.station.outbound import Error, Hello, Rejected
 from telecam.station.protocol import Ack, ProtocolError, parse_message
 from telecam.station.service import Station
 from telecam.station.sessions import SessionHandle, SessionLimitError, SessionRegistry, valid_session_id
@@ -104,12 +106,12 @@ def _call_soon(loop: asyncio.AbstractEventLoop, callback: Callable[[], object]) 
         loop.call_soon_threadsafe(callback)
 
 
-def _hello(station: Station, handle: SessionHandle, resumed: bool) -> dict[str, Any]:
+def _hello(station: Station, handle: SessionHandle, resumed: bool) -> Hello:
     s, c = handle.session, station.config
-    return {"type": "hello", "session": handle.id, "resumed": resumed, "tasks": list(TASKS), "modes": list(MODES),
-            "task": s.task, "mode": s.mode, "width": c.width, "height": c.height, "fps": c.fps,
-            "model_version": station.serving.version, "swap_every": c.swap_every, "alternatives": c.alternatives,
-            "training": station.trainer is not None}  # fmt: skip
+    return Hello(session=handle.id, resumed=resumed, tasks=list(TASKS), modes=list(MODES), task=s.task,
+                 mode=s.mode, width=c.width, height=c.height, fps=c.fps, model_version=station.serving.version,
+                 swap_every=c.swap_every, alternatives=c.alternatives,
+                 training=station.trainer is not None)  # fmt: skip
 
 
 async def _session_socket(station: Station, ws: WebSocket) -> None:
@@ -118,7 +120,7 @@ async def _session_socket(station: Station, ws: WebSocket) -> None:
     try:
         handle, resumed = station.registry.open(sid if valid_session_id(sid) else None)
     except SessionLimitError as e:
-        await ws.send_text(json.dumps({"type": "error", "message": str(e)}))
+        await ws.send_text(json.dumps(Error(message=str(e)).dump()))
         await ws.close(CLOSE_FULL)
         return
     await serve_session(station, ws, station.registry, handle, resumed)
@@ -133,13 +135,13 @@ async def serve_session(
     hello: dict[str, Any] | None = None,
 ) -> None:
     """Connect the accepted websocket ``ws`` to ``handle`` (a session of ``registry``) until either
-    side ends; ``hello``: fields added to (or replacing those of) the ``hello`` message (the study
-    mode's step)."""
+    side ends; ``hello``: fields added to (or replacing those of) the ``hello`` message (what an
+    extension's session adds)."""
     ready = await asyncio.to_thread(handle.runner.ready.wait, OPEN_TIMEOUT_S)
     if not ready or handle.runner.error is not None:
         reason = f"the session could not start: {handle.runner.error}"
         registry.discard(handle)
-        await ws.send_text(json.dumps({"type": "error", "message": reason}))
+        await ws.send_text(json.dumps(Error(message=reason).dump()))
         await ws.close(CLOSE_FAILED)
         return
     loop = asyncio.get_running_loop()
@@ -154,7 +156,7 @@ async def serve_session(
     handle.frames.bind(loop)
     handle.outbox.bind(loop)
     registry.attach(handle, connection, kick)
-    await ws.send_text(json.dumps({**_hello(station, handle, resumed), **(hello or {})}))
+    await ws.send_text(json.dumps({**_hello(station, handle, resumed).dump(), **(hello or {})}))
     window = _Window()
     tasks = [
         asyncio.create_task(_receive(ws, handle, window)),
@@ -172,7 +174,7 @@ async def serve_session(
     if ending:
         code, reason = ending[0]
         with contextlib.suppress(Exception):
-            await ws.send_text(json.dumps({"type": "error", "message": reason}))
+            await ws.send_text(json.dumps(Error(message=reason).dump()))
             await ws.close(code)
 
 
@@ -196,7 +198,7 @@ async def _receive(ws: WebSocket, handle: SessionHandle, window: _Window) -> Non
             session.rejected += 1
             log.info("session %s: dropped a message: %s", session.id[:8], e)
             if replies.take():
-                await ws.send_text(json.dumps({"type": "rejected", "reason": str(e)}))
+                await ws.send_text(json.dumps(Rejected(reason=str(e)).dump()))
             continue
         if isinstance(message, Ack):
             window.acked(message.frame)
@@ -222,8 +224,9 @@ async def _send_messages(ws: WebSocket, handle: SessionHandle) -> None:
             await ws.send_text(json.dumps(message))
 
 
-def create_app(station: Station) -> FastAPI:
-    """The ASGI app of ``station`` (started and stopped with the app's lifespan)."""
+def create_app(station: Station, extensions: Sequence[Extension] = ()) -> FastAPI:
+    """The ASGI app of ``station`` (started and stopped with the app's lifespan), with the routes
+    of ``extensions`` (each joins the station: :meth:`Station.extend`)."""
 
     @contextlib.asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
@@ -235,6 +238,9 @@ def create_app(station: Station) -> FastAPI:
 
     app = FastAPI(title="telecam station", lifespan=lifespan, docs_url=None, redoc_url=None, openapi_url=None)
     app.add_middleware(AccessMiddleware, policy=AccessPolicy(station.config.token))
+    for part in extensions:
+        station.extend(part)
+        part.add_routes(app)
     app.mount("/static", StaticFiles(directory=STATIC), name="static")
 
     @app.get("/", include_in_schema=False)
@@ -254,8 +260,4 @@ def create_app(station: Station) -> FastAPI:
     async def session_socket(ws: WebSocket) -> None:
         await _session_socket(station, ws)
 
-    if station.study is not None:
-        from telecam.station.study_app import add_study_routes
-
-        add_study_routes(app, station, station.study)
     return app

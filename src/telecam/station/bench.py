@@ -27,12 +27,11 @@ import tempfile
 import time
 import urllib.request
 from collections.abc import Iterator
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from telecam.errors import ConfigError
 
@@ -44,7 +43,6 @@ __all__ = [
     "launch_chromium",
     "run_bench",
     "served",
-    "take_screenshots",
 ]
 
 CHROMIUM = "/usr/bin/chromium"
@@ -69,17 +67,20 @@ class BenchSettings:
     ``presses`` key presses timed; ``model`` served (``None``: the default model); ``trainer``:
     measure with the online trainer busy (the database is seeded with 50 simulated records and,
     with the default model, its 400 demonstrations are the base data, so the first round is
-    still training when the measurement ends)."""
+    still training when the measurement ends). The ``telecam station-bench`` flags are made from
+    the fields' ``metadata`` (:mod:`telecam.cli.fields`)."""
 
-    width: int = 1280
-    height: int = 720
-    fps: float = 30.0
-    seconds: float = 10.0
-    presses: int = 30
+    width: int = field(default=1280, metadata={"help": None})
+    height: int = field(default=720, metadata={"help": None})
+    fps: float = field(default=30.0, metadata={"help": "the stream rate asked for"})
+    seconds: float = field(default=10.0, metadata={"help": "how long to count frames"})
+    presses: int = field(default=30, metadata={"help": "key presses timed for the delay"})
     warmup_s: float = 2.0
-    model: str | None = None
-    chromium: str = CHROMIUM
-    trainer: bool = False
+    model: str | None = field(
+        default=None, metadata={"help": "checkpoint to serve (default: the default model)", "metavar": "DIR"}
+    )
+    chromium: str = field(default=CHROMIUM, metadata={"help": None, "metavar": "PATH"})
+    trainer: bool = field(default=False, metadata={"help": "measure while the online trainer trains"})
 
     def __post_init__(self) -> None:
         if not (self.seconds > 0 and self.presses >= 1 and self.warmup_s >= 0):
@@ -155,7 +156,7 @@ def _measure(page: Any, s: BenchSettings) -> dict[str, Any]:
 def served(settings: BenchSettings, *, mode: str = "manual", task: str = "top-place") -> Iterator[tuple[str, str]]:
     """A real ``telecam serve`` subprocess on a free port of 127.0.0.1 with a throw-away database
     (online training only with ``settings.trainer``); yields its address and token, and ends it."""
-    from telecam.station.default_model import DEMONSTRATIONS_FILE, ensure_default_model
+    from telecam.lifecycle.default_model import DEMONSTRATIONS_FILE, ensure_default_model
     from telecam.station.server import free_port
 
     model = settings.model or str(ensure_default_model(say=lambda m: print(m, file=sys.stderr)))
@@ -231,72 +232,6 @@ def run_bench(settings: BenchSettings) -> dict[str, Any]:
             "load_average_1m": load,
         },
     }
-
-
-KEYS = (("KeyD", "KeyA"), ("KeyW", "KeyS"), ("KeyF", "KeyR"))
-"""The gripper keys ``(+, -)`` along the viewing frame's right, up and back axes."""
-
-
-def _drive_to(page: Any, goal: NDArray[np.float64], speed: float, rounds: int = 4) -> None:
-    """Move the gripper's TCP to ``goal`` (world, metres) with the keyboard, as an operator would:
-    one viewing-frame axis at a time, for as long as the distance along it takes at ``speed`` m/s."""
-    from telecam.geometry.spherical import Viewpoint
-    from telecam.sim.viewing import view_axes
-
-    for _ in range(rounds):
-        page.wait_for_timeout(400)
-        status = page.evaluate("window.telecam.status")
-        frame = view_axes(Viewpoint.from_degrees(status["camera"]["theta"], status["camera"]["phi"]))
-        error = frame.T @ (goal - np.asarray(status["gripper"]["position"]))
-        if float(np.abs(error).max()) < 0.003:
-            return
-        page.keyboard.down("Shift")
-        for axis in np.argsort(-np.abs(error)):
-            if abs(error[axis]) >= 0.002:
-                key = KEYS[axis][0 if error[axis] > 0 else 1]
-                page.keyboard.down(key)
-                page.wait_for_timeout(1e3 * abs(float(error[axis])) / speed)
-                page.keyboard.up(key)
-        page.keyboard.up("Shift")
-
-
-def take_screenshots(settings: BenchSettings, out: str | Path) -> list[Path]:
-    """Screenshots of the page for the docs: the gripper driven over the red cube by keyboard, a
-    view request (assist mode), then the pick (the final action) and its outcome."""
-    from playwright.sync_api import sync_playwright
-
-    from telecam.sim.constants import CUBE_HALF, TABLE_TOP_Z
-    from telecam.sim.tasks import task_spec
-    from telecam.station.config import StationConfig
-
-    red = task_spec("top-place").red
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    shots = []
-    with served(settings, mode="assist", task="top-place") as (base, token), sync_playwright() as pw:
-        browser = launch_chromium(pw, settings.chromium)
-        try:
-            page = browser.new_page(viewport={"width": 1700, "height": 980})
-            page.goto(f"{base}/?token={token}")
-            page.wait_for_function(
-                "window.telecam && window.telecam.status && window.telecam.frames > 5", timeout=60_000
-            )
-            speed = StationConfig.gripper_speed
-            _drive_to(page, np.array([red.x, red.y, TABLE_TOP_Z + CUBE_HALF + 0.06]), speed)
-            page.keyboard.press("KeyV")  # ask the model for a view
-            page.wait_for_function("window.telecam.predictions.length > 0", timeout=10_000)
-            page.wait_for_timeout(2500)
-            shots.append(out / "station-view-request.png")
-            page.screenshot(path=str(shots[-1]))
-            _drive_to(page, np.array([red.x, red.y, TABLE_TOP_Z + CUBE_HALF]), speed)
-            page.keyboard.press("Space")  # the final action: the pick
-            page.wait_for_function("window.telecam.recorded.length > 0", timeout=10_000)
-            page.wait_for_timeout(1500)
-            shots.append(out / "station-outcome.png")
-            page.screenshot(path=str(shots[-1]))
-        finally:
-            browser.close()
-    return shots
 
 
 def format_result(r: dict[str, Any]) -> str:

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import ipaddress
 import string
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
+from telecam.checks import check_flag, check_int, check_number
 from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.training.config import TrainConfig
 
@@ -52,47 +53,65 @@ class StationConfig:
     JSONL records the trainer learns from besides the database; ``None``: the default model's
     demonstrations when that model serves), ``checkpoints`` (folder of the trainer's checkpoints;
     ``None``: beside ``db``).
-    A study with people (``None``: none; see :mod:`telecam.station.study_desk`): ``study``
-    (``"study1"`` or ``"study2"``, served at ``/study``; the model stays fixed, so ``train`` must
-    be false), ``participant`` (the ID the printed link opens; the page asks when ``None``),
-    ``study_trials`` and ``study_conditions`` (a shorter plan: see :func:`telecam.lab.plan.make_plan`).
+
+    A field's ``metadata`` holds its flag's ``help`` (``{default}`` filled in) and ``metavar``:
+    the ``telecam serve`` flags are made from them (:mod:`telecam.cli.fields`); a field without
+    ``help`` is no flag.
     """
 
-    host: str = "127.0.0.1"
-    port: int = 8000
-    token: str | None = None
-    width: int = 1280
-    height: int = 720
-    fps: float = 30.0
-    quality: int = 80
-    task: str = "top-place"
-    mode: str = "assist"
-    max_sessions: int = 4
+    host: str = field(
+        default="127.0.0.1", metadata={"help": "address to listen on (default {default}; others need --token)"}
+    )
+    port: int = field(default=8000, metadata={"help": "TCP port (default {default}; 0: any free one)"})
+    db: Path = field(
+        default=Path("telecam-station.db"),
+        metadata={"help": "SQLite database of records (default {default})", "metavar": "FILE"},
+    )
+    model: Path | None = field(
+        default=None, metadata={"help": "checkpoint to serve (default: the default model, made once)", "metavar": "DIR"}
+    )
+    token: str | None = field(
+        default=None, metadata={"help": "access token every request must carry; 'auto' makes one", "metavar": "T"}
+    )
+    task: str = field(default="top-place", metadata={"help": "task a new session starts with (default {default})"})
+    mode: str = field(default="assist", metadata={"help": "camera mode a new session starts with (default {default})"})
+    width: int = field(default=1280, metadata={"help": "video width, pixels"})
+    height: int = field(default=720, metadata={"help": "video height, pixels"})
+    fps: float = field(default=30.0, metadata={"help": "video frames per second"})
+    quality: int = field(default=80, metadata={"help": "JPEG quality, 1-100"})
+    swap_every: int = field(
+        default=5,
+        metadata={"help": "recorded interactions between swaps of the serving model's weights", "metavar": "N"},
+    )
+    train: bool = field(default=True, metadata={"help": "no online training (the serving model stays)"})
+    train_epochs: int = field(
+        default=TrainConfig.epochs, metadata={"help": "epochs per online training round (default {default})"}
+    )
+    precision: str = field(
+        default="auto",
+        metadata={"help": "the serving model's precision (auto: bf16 where the CPU has it natively, else fp32)"},
+    )
+    device: str = field(
+        default="auto", metadata={"help": "where the model predicts and the trainer trains (auto: CUDA when present)"}
+    )
+    train_data: Path | None = field(
+        default=None, metadata={"help": "records the trainer learns from besides the database", "metavar": "FILE.jsonl"}
+    )
+    checkpoints: Path | None = field(
+        default=None, metadata={"help": "the trainer's checkpoint folder (default: DB.models)", "metavar": "DIR"}
+    )
+    max_sessions: int = field(default=4, metadata={"help": "browser tabs served at once"})
+    alternatives: int = field(default=3, metadata={"help": "distinct views per request (N key)"})
+    randomize: bool = field(default=False, metadata={"help": "random cube layouts at each trial (Study 2)"})
+    seed: int = field(default=0, metadata={"help": "seed of the sessions' random generators (and a study's)"})
     session_ttl_s: float = 600.0
-    randomize: bool = False
-    seed: int = 0
-    alternatives: int = 3
     gripper_speed: float = 0.08
     yaw_rate: float = 0.8
-    db: Path = Path("telecam-station.db")
-    model: Path | None = None
-    swap_every: int = 5
-    train: bool = True
-    train_epochs: int = TrainConfig.epochs
-    precision: str = "auto"
-    device: str = "auto"
-    train_data: Path | None = None
-    checkpoints: Path | None = None
-    study: str | None = None
-    participant: str | None = None
-    study_trials: int | None = None
-    study_conditions: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.host, str) or not self.host.strip():
             raise ConfigError(f"station: host must be an address or a name, got {self.host!r}")
-        if isinstance(self.port, bool) or not isinstance(self.port, int) or not 0 <= self.port <= 65535:
-            raise ConfigError(f"station: port must be an integer in [0, 65535], got {self.port!r}")
+        check_int("station: port", self.port, 0, 65535)
         if self.token is not None:
             t = self.token
             if not isinstance(t, str) or len(t) < MIN_TOKEN_LENGTH or not set(t) <= TOKEN_CHARACTERS:
@@ -129,37 +148,12 @@ class StationConfig:
         if self.mode not in MODES:
             raise UnknownChoiceError("camera mode", self.mode, MODES)
         for name in ("randomize", "train"):
-            if not isinstance(getattr(self, name), bool):
-                raise ConfigError(f"station: {name} must be true or false, got {getattr(self, name)!r}")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise ConfigError(f"station: seed must be an integer >= 0, got {self.seed!r}")
-        self._check_study()
+            check_flag(f"station: {name}", getattr(self, name))
+        check_int("station: seed", self.seed, 0)
         for name in ("db", "model", "train_data", "checkpoints"):
             value = getattr(self, name)
             if value is not None:
                 object.__setattr__(self, name, Path(value))
-
-    def _check_study(self) -> None:
-        if self.study is None:
-            for name in ("participant", "study_trials", "study_conditions"):
-                if getattr(self, name) is not None:
-                    raise ConfigError(f"station: {name} needs a study (--study study1|study2)")
-            return
-        from telecam.study.design import DESIGNS
-
-        if self.study not in DESIGNS:
-            raise UnknownChoiceError("study design", self.study, DESIGNS)
-        if self.train:
-            raise ConfigError("station: a study serves a fixed model (as in the paper); turn online training off")
-        if self.participant is not None and (not isinstance(self.participant, str) or not self.participant.strip()):
-            raise ConfigError(f"station: participant must be an ID such as P07, got {self.participant!r}")
-        if self.study_trials is not None:
-            _int_in(self, "study_trials", 1, 100)
-        if self.study_conditions is not None:
-            conditions = self.study_conditions
-            if isinstance(conditions, str) or not all(isinstance(c, str) for c in conditions) or not conditions:
-                raise ConfigError(f"station: study_conditions must be camera mode names, got {conditions!r}")
-            object.__setattr__(self, "study_conditions", tuple(conditions))
 
     @property
     def checkpoint_dir(self) -> Path:
@@ -178,13 +172,8 @@ class StationConfig:
 
 
 def _int_in(cfg: StationConfig, name: str, lo: int, hi: int) -> None:
-    v = getattr(cfg, name)
-    if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
-        raise ConfigError(f"station: {name} must be an integer in [{lo}, {hi}], got {v!r}")
+    check_int(f"station: {name}", getattr(cfg, name), lo, hi)
 
 
 def _number_in(cfg: StationConfig, name: str, lo: float, hi: float) -> None:
-    v = getattr(cfg, name)
-    if isinstance(v, bool) or not isinstance(v, int | float) or not lo <= v <= hi:
-        raise ConfigError(f"station: {name} must be a number in [{lo:g}, {hi:g}], got {v!r}")
-    object.__setattr__(cfg, name, float(v))
+    object.__setattr__(cfg, name, check_number(f"station: {name}", getattr(cfg, name), lo, hi))

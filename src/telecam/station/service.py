@@ -3,7 +3,7 @@
 Records are committed by one writer thread (a commit waits for its fsync; the session threads
 never do), in the order the attempts finished. After each commit the serving model counts
 one recorded interaction, and a background thread does any swap that fell due (see
-:mod:`telecam.station.serving`) and closes expired sessions.
+:mod:`telecam.lifecycle.serving`) and closes expired sessions.
 """
 
 from __future__ import annotations
@@ -15,26 +15,25 @@ import threading
 from concurrent.futures import ThreadPoolExecutor
 from functools import partial
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from telecam.data.record import ControlSequence
 from telecam.data.sqlite import SequenceStore
 from telecam.errors import TelecamError
+from telecam.lifecycle.serving import ServingModel, load_predictor
+from telecam.lifecycle.supervisor import OnlineTrainer
+from telecam.lifecycle.trainer import TrainerSettings, latest_checkpoint, next_version
 from telecam.model.api import Predictor
 from telecam.model.config import ModelConfig
 from telecam.station.config import StationConfig
-from telecam.station.serving import ServingModel
+from telecam.station.extensions import Extension
+from telecam.station.outbound import Error, ModelSwap, Recorded
 from telecam.station.session import Session
 from telecam.station.sessions import SessionHandle, SessionRegistry, new_handle
 from telecam.station.streaming import Outbox, RateMeter
-from telecam.station.supervisor import OnlineTrainer
-from telecam.station.trainer import TrainerSettings, latest_checkpoint, next_version
 from telecam.station.unsaved import UnsavedRecords
 
-if TYPE_CHECKING:
-    from telecam.station.study_desk import StudyDesk
-
-__all__ = ["Station", "load_predictor"]
+__all__ = ["Station"]
 
 log = logging.getLogger("telecam.station")
 
@@ -43,21 +42,11 @@ POLL_S = 0.25
 REAP_EVERY_S = 5.0
 
 
-def load_predictor(folder: Path, precision: str = "auto", device: str = "auto") -> tuple[Predictor, int]:
-    """A checkpoint folder's predictor (``precision`` by the CPU's capability unless given; on
-    the GPU where ``device`` says so) and its version."""
-    from telecam.model.precision import resolve_device
-    from telecam.model.predictor import ViewpointPredictor
-
-    dev = "cpu" if precision == "int8" else str(resolve_device(device))
-    predictor = ViewpointPredictor.load(folder, precision=precision, device=dev)
-    return predictor, predictor.version
-
-
 class Station:
     """See the module docstring. ``model_config``: the serving model's configuration (what the
-    trainer trains); ``base_data``: JSONL records the trainer learns from besides the database.
-    With ``config.study``, :attr:`study` runs the study with people (its model never swaps)."""
+    trainer trains); ``base_data``: JSONL records the trainer learns from besides the database;
+    ``fixed_model``: the serving model never swaps (a study with people serves one model, as in
+    the paper). Parts served beside the station's own sessions join with :meth:`extend`."""
 
     def __init__(
         self,
@@ -68,6 +57,7 @@ class Station:
         model_config: ModelConfig | None = None,
         base_data: Path | None = None,
         model_dir: Path | None = None,
+        fixed_model: bool = False,
     ) -> None:
         self.config = config
         self.model_dir = model_dir
@@ -79,7 +69,7 @@ class Station:
             predictor,
             version,
             swap_every=config.swap_every,
-            latest=partial(latest_checkpoint, out) if config.study is None else None,  # a study's model stays
+            latest=None if fixed_model else partial(latest_checkpoint, out),
             loader=partial(load_predictor, precision=config.precision, device=config.device),
         )
         self.trainer: OnlineTrainer | None = None
@@ -91,11 +81,7 @@ class Station:
             )  # fmt: skip
             self.trainer = OnlineTrainer(settings)
         self.registry = SessionRegistry(self._new_handle, max_sessions=config.max_sessions, ttl_s=config.session_ttl_s)
-        self.study: StudyDesk | None = None
-        if config.study is not None:
-            from telecam.station.study_desk import StudyDesk
-
-            self.study = StudyDesk(config, self.serving, self.record, run_id=self.run_id)
+        self.extensions: list[Extension] = []
         self.frames_sent = RateMeter()
         self.recorded_this_run = 0
         self._writer = ThreadPoolExecutor(max_workers=1, thread_name_prefix="telecam-db")
@@ -106,9 +92,9 @@ class Station:
         self._started = False
 
     @classmethod
-    def from_config(cls, config: StationConfig, *, say: Any = print) -> Station:
+    def from_config(cls, config: StationConfig, *, say: Any = print, fixed_model: bool = False) -> Station:
         """Load the serving model (``config.model``, or the default model, made on first use)."""
-        from telecam.station.default_model import DEMONSTRATIONS_FILE, ensure_default_model
+        from telecam.lifecycle.default_model import DEMONSTRATIONS_FILE, ensure_default_model
 
         base = config.train_data
         if config.model is None:
@@ -118,7 +104,17 @@ class Station:
             folder = config.model
         predictor, version = load_predictor(folder, config.precision, config.device)
         mcfg = getattr(predictor, "config", None)
-        return cls(config, predictor, version, model_config=mcfg, base_data=base, model_dir=folder)
+        return cls(config, predictor, version, model_config=mcfg, base_data=base, model_dir=folder,
+                   fixed_model=fixed_model)  # fmt: skip
+
+    def extend(self, part: Extension) -> None:
+        """Run ``part`` with the station (see :mod:`telecam.station.extensions`; once, however often given)."""
+        if part not in self.extensions:
+            self.extensions.append(part)
+
+    def registries(self) -> list[SessionRegistry]:
+        """The station's sessions and those of its parts."""
+        return [self.registry, *(p.registry for p in self.extensions if p.registry is not None)]
 
     # -- lifecycle ----------------------------------------------------------------------------------
     def start(self) -> None:
@@ -133,8 +129,8 @@ class Station:
         self._stop.set()
         self._poke.set()
         self.registry.close_all()
-        if self.study is not None:
-            self.study.close()  # its sessions end before the writer does: their last records are committed
+        for part in self.extensions:
+            part.close()  # its sessions end before the writer does: their last records are committed
         if self._poller.is_alive():
             self._poller.join(2.0)
         if self.trainer is not None:
@@ -173,7 +169,7 @@ class Station:
         except TelecamError as e:
             log.error("record %s not stored: %s", record.id, e)
             if outbox is not None:
-                outbox.post({"type": "error", "message": f"record not stored: {e}"}, None)
+                outbox.post(Error(message=f"record not stored: {e}").dump(), None)
             return
         except Exception:
             log.exception("record %s not stored", record.id)
@@ -185,7 +181,7 @@ class Station:
         self.serving.recorded()
         self._poke.set()
         if post is not None:
-            post({"type": "recorded", "id": record.id, "row": row, "total": self.store.count(), "late": late})
+            post(Recorded(id=record.id, row=row, total=self.store.count(), late=late).dump())
 
     def _retry_unsaved(self) -> None:
         """In the writer thread: store the kept records, oldest first, while the store takes them."""
@@ -204,25 +200,23 @@ class Station:
                 version = None
             if version is not None:
                 for h in self.registry.handles():
-                    h.outbox.post({"type": "model", "version": version, "swaps": self.serving.swaps}, None)
+                    h.outbox.post(ModelSwap(version=version, swaps=self.serving.swaps).dump(), None)
             if self.unsaved.due():
                 self._writer.submit(self._retry_unsaved)
             said = self.trainer.supervise() if self.trainer is not None else None
             if said is not None:  # the trainer died, was restarted or given up: every page hears it
                 for h in self.registry.handles():
-                    h.outbox.post({"type": "error", "message": said}, None)
+                    h.outbox.post(Error(message=said).dump(), None)
             if waited >= REAP_EVERY_S:
                 waited = 0.0
-                self.registry.reap()
-                if self.study is not None:
-                    self.study.registry.reap()
+                for registry in self.registries():
+                    registry.reap()
 
     # -- monitoring ------------------------------------------------------------------------------------------
     def stats(self) -> dict[str, Any]:
         """``GET /api/stats``: ``frames_sent``, ``fps``, ``sequences_recorded``, ``model_version`` and more."""
         sessions = []
-        study = self.study.registry.handles() if self.study is not None else []
-        for h in [*self.registry.handles(), *study]:
+        for h in [h for registry in self.registries() for h in registry.handles()]:
             s, r = h.session, h.runner
             sessions.append({
                 "id": h.id[:8], "attached": h.connection is not None, "task": s.task, "mode": s.mode,

@@ -5,55 +5,58 @@ the websocket side only :meth:`Session.submit`\\ s validated messages; :meth:`Se
 applies them and advances the simulation by the wall-clock time that passed (in physics
 steps, real time), :meth:`Session.render` gives the frame.
 
-Control follows the paper (Sec. 3.3): **alternating** — whichever trigger is held first (the
-gripper's or the camera's) has control until it is released, and the other is ignored
-meanwhile; taking the gripper stops a camera flight. The gripper moves in the viewing frame
-captured when its trigger was pressed; the camera mode (``manual``, ``random``, ``dynamic``,
-``auto``, ``assist``) answers the trackpad and the view requests; the model is asked only
-while the gripper is stationary. ``toggle`` is the final action (close to pick, open to
-place); each one ends an attempt, which becomes a telecam-sequence v1 record. An attempt the
-operator never finished is never recorded. Held inputs the page stops confirming for
-:data:`HOLD_TIMEOUT_S` are released (a dead man's switch).
+Control follows the paper (Sec. 3.3): **alternating** (:mod:`telecam.station.control`):
+whichever trigger is held first (the gripper's or the camera's) has control until it is
+released, and the other is ignored meanwhile; taking the gripper stops a camera flight. The
+gripper moves in the viewing frame captured when its trigger was pressed; the camera mode
+(``manual``, ``random``, ``dynamic``, ``auto``, ``assist``) answers the trackpad and the view
+requests; the model is asked only while the gripper is stationary. ``toggle`` is the final
+action (close to pick, open to place); each one ends an attempt, which becomes a
+telecam-sequence v1 record. An attempt the operator never finished is never recorded. Held
+inputs the page stops confirming for :data:`~telecam.station.control.HOLD_TIMEOUT_S` are
+released (a dead man's switch).
+
+How the trials go (which task and mode, what a new trial may switch, the lay-out, the camera
+settings, what a record's ``meta`` adds, what follows a final action) is the session's
+:class:`~telecam.station.rules.TrialRules`: the station's :class:`~telecam.station.rules.FreePlay`
+unless given; :meth:`Session.assign` hands it others (a study's next step).
 """
 
 from __future__ import annotations
 
 import logging
-import threading
 import time
-from collections import deque
 from collections.abc import Callable
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from telecam.camera.settings import MODES, ModeConfig
+from telecam.camera.log import CameraSummary
+from telecam.camera.settings import MODES
 from telecam.data.record import ControlSequence
 from telecam.errors import TelecamError, UnknownChoiceError
-from telecam.sim import GripperCommand, Workplace
+from telecam.geometry.spherical import Viewpoint
+from telecam.lifecycle.serving import ServingModel, VersionedPredictor
+from telecam.sim import Workplace
 from telecam.sim.constants import TIMESTEP_S
 from telecam.sim.tasks import TASKS
-from telecam.station.camera_link import CameraLink, alternatives_settings
+from telecam.station.camera_link import CameraLink
 from telecam.station.config import StationConfig
+from telecam.station.control import AlternatingControl, Owner
+from telecam.station.inbox import Inbox
+from telecam.station.outbound import Rejected, TrialStart
 from telecam.station.protocol import Control, Message, NextView, Request, Reset, Toggle
 from telecam.station.reports import attempt_meta, outcome_message, status_message
-from telecam.station.serving import ServingModel, VersionedPredictor
+from telecam.station.rules import FreePlay, TrialRules
 
-__all__ = ["HOLD_TIMEOUT_S", "Session"]
+__all__ = ["Session"]
 
 log = logging.getLogger("telecam.station.session")
 
-HOLD_TIMEOUT_S = 1.0
-"""A held trigger the page has not confirmed for this long is released, seconds."""
 MAX_STEP_S = 0.1
 """Most simulated time one step may take (after a stall the simulation does not race to catch up)."""
-STATIONARY_SPEED = 0.01
-"""Below this TCP speed (m/s) the gripper counts as stationary (the model may be asked)."""
-INBOX_LIMIT = 512
-"""Messages kept for the next step at most (a flood is cut, oldest first)."""
 
-Owner = Literal["gripper", "camera"]
 Post = Callable[[dict[str, Any], str | None], None]
 
 
@@ -63,6 +66,7 @@ class Session:
 
     ``record``: called with each finished attempt's record (the station commits it).
     ``post``: sends a JSON-ready message to the page (``key`` for replaceable ones).
+    ``rules``: how the trials go (``None``: :class:`~telecam.station.rules.FreePlay`).
     """
 
     def __init__(
@@ -76,6 +80,7 @@ class Session:
         run_id: str = "local",
         seed: int = 0,
         clock: Callable[[], float] = time.monotonic,
+        rules: TrialRules | None = None,
     ) -> None:
         self.id = sid
         self.config = config
@@ -86,39 +91,48 @@ class Session:
         self._run_id = run_id
         self._rng = np.random.default_rng(seed)
         self._clock = clock
-        self._lock = threading.Lock()
-        self._inbox: deque[Message] = deque(maxlen=INBOX_LIMIT)
-        self._release = False
-        self.task = config.task
-        self.mode = config.mode
+        self._inbox: Inbox[TrialRules] = Inbox()
+        self.rules: TrialRules = rules if rules is not None else FreePlay(config)
+        self.task = self.rules.task or config.task
+        self.mode = self.rules.mode or config.mode
         self.wp: Workplace | None = None
         self.camera: CameraLink | None = None
-        self._held = Control(0)
-        self._held_at = clock()
+        self.control = AlternatingControl(clock)
         self.applied_seq = 0
         """The last page input applied (stamped on every frame)."""
-        self._owner: Owner | None = None
         self._debt = 0.0
         self._request = False
         self._next = False
         self.trial = 0
         self.recorded = 0
         self.rejected = 0
-        self._tcp: NDArray[np.float64] | None = None
-        self._speed = 0.0
 
     # -- any thread -----------------------------------------------------------------------------
     def submit(self, message: Message) -> None:
         """Queue a validated message for the next step."""
-        with self._lock:
-            self._inbox.append(message)
+        self._inbox.submit(message)
+
+    def assign(self, rules: TrialRules) -> None:
+        """Run ``rules`` from the next step on: a new trial starts (also when they are the same),
+        with a new workplace or camera only where their task or mode differ."""
+        self._inbox.assign(rules)
+
+    @property
+    def assigned(self) -> TrialRules:
+        """The rules the session runs, or runs from its next step on (after :meth:`assign`)."""
+        pending = self._inbox.pending()
+        return pending if pending is not None else self.rules
+
+    @property
+    def alternatives(self) -> int:
+        """How many alternative views a request offers under the assigned rules' camera settings."""
+        rules = self.assigned
+        return rules.camera_settings(rules.mode or self.mode).alternatives
 
     def release(self) -> None:
         """The page went away: drop its queued messages and release every held input (next step);
         the next page counts its inputs from 0 again."""
-        with self._lock:
-            self._inbox.clear()
-            self._release = True
+        self._inbox.release()
 
     # -- the session's thread ---------------------------------------------------------------------
     @property
@@ -130,13 +144,17 @@ class Session:
     @property
     def owner(self) -> Owner | None:
         """Who has control: ``"gripper"``, ``"camera"`` or nobody."""
-        return self._owner
+        return self.control.owner
 
     @property
     def link(self) -> CameraLink:
         if self.camera is None:
             raise TelecamError(f"session {self.id[:8]}: not open")
         return self.camera
+
+    def camera_summary(self) -> CameraSummary:
+        """The camera mode's log of the current trial, summed up (r_Auto, MPaI)."""
+        return self.link.controller.log.summary()
 
     @property
     def flying(self) -> bool:
@@ -149,6 +167,10 @@ class Session:
 
     def open(self) -> None:
         """Build the workplace and the camera mode, and start the first trial."""
+        pending = self._inbox.take_rules()
+        if pending is not None:
+            self.rules = pending
+            self.task, self.mode = pending.task or self.task, pending.mode or self.mode
         self.wp = Workplace(self.task, width=self.config.width, height=self.config.height)
         self._new_camera()
         self._start_trial()
@@ -160,13 +182,14 @@ class Session:
 
     def step(self, elapsed: float) -> None:
         """Apply the queued messages, then advance the simulation by ``elapsed`` wall-clock seconds."""
-        with self._lock:
-            messages = list(self._inbox)
-            self._inbox.clear()
-            release, self._release = self._release, False
-        if release:
-            self._held, self.applied_seq, self._held_at = Control(0), 0, self._clock()
-        for message in messages:
+        batch = self._inbox.take()
+        if batch.rules is not None:
+            self.rules = batch.rules
+            self._reset(batch.rules.task, batch.rules.mode)  # a new workplace or camera only where they change
+        if batch.released:
+            self.control.release()
+            self.applied_seq = 0
+        for message in batch.messages:
             try:
                 self._handle(message)
             except TelecamError as e:
@@ -178,13 +201,15 @@ class Session:
             return
         dt = steps * TIMESTEP_S
         self._debt -= dt
-        self._release_stale()
+        stale = self.control.release_stale()
+        if stale is not None:
+            self.reject(stale)
         self._arbitrate()
         try:
             self._advance(dt)
         except TelecamError as e:
             self.reject(str(e))
-        self._measure_speed(dt)
+        self.control.measure(self.workplace.gripper().position, dt)
 
     def render(self) -> NDArray[np.uint8] | None:
         """The operator's frame ``(height, width, 3)``, or ``None`` while it is masked."""
@@ -194,28 +219,26 @@ class Session:
         """Tell the page (and the log) that something it asked for was refused."""
         self.rejected += 1
         log.info("session %s: refused: %s", self.id[:8], reason)
-        self._post({"type": "rejected", "reason": reason}, None)
+        self._post(Rejected(reason=reason).dump(), None)
 
     def status(self) -> dict[str, Any]:
         """The session now, for the page (see :func:`telecam.station.reports.status_message`)."""
         wp = self.workplace
-        msg = status_message(wp, self.link.view(wp), task=self.task, mode=self.mode, trial=self.trial,
-                             owner=self._owner, flying=self.flying, masked=self.masked, seq=self.applied_seq,
-                             model_version=self.serving.version, recorded=self.recorded)  # fmt: skip
-        msg["gripper"]["stationary"] = self._stationary()
-        return msg
+        return status_message(wp, self.link.view(wp), stationary=self.control.stationary, task=self.task,
+                              mode=self.mode, trial=self.trial, owner=self.control.owner, flying=self.flying,
+                              masked=self.masked, seq=self.applied_seq, model_version=self.serving.version,
+                              recorded=self.recorded).dump()  # fmt: skip
 
     # -- messages -----------------------------------------------------------------------------------
     def _handle(self, message: Message) -> None:
         if isinstance(message, Control):
-            if message.seq >= self._held.seq:
-                self._held, self._held_at = message, self._clock()
+            self.control.take(message)
         elif isinstance(message, Toggle):
             self._final_action()
         elif isinstance(message, Request):
             if not self.link.takes_requests:
                 raise TelecamError(f"view request: the {self.mode!r} camera mode has no view requests")
-            if self._owner == "gripper":
+            if self.control.owner == "gripper":
                 raise TelecamError("view request: release the gripper trigger first (alternating control)")
             self._request = True
         elif isinstance(message, NextView):
@@ -223,7 +246,7 @@ class Session:
                 raise TelecamError(f"next view: the {self.mode!r} camera mode offers no alternative views")
             self._next = True
         elif isinstance(message, Reset):
-            self._reset(message.task, message.mode)
+            self._reset(*self.rules.page_reset(self, message.task, message.mode))
 
     def _reset(self, task: str | None, mode: str | None) -> None:
         if task is not None and task not in TASKS:
@@ -241,110 +264,66 @@ class Session:
 
     def _new_camera(self) -> None:
         self.camera = CameraLink(self.mode, predictor=self.predictor, rng=self._rng, post=self._post,
-                                 reject=self.reject, settings=self._camera_settings())  # fmt: skip
-
-    def _camera_settings(self) -> ModeConfig:
-        """The camera modes' settings: the station's alternative views (a study session: its own)."""
-        return alternatives_settings(self.config.alternatives)
-
-    def _record_meta(self) -> dict[str, Any]:
-        """Fields added to every record's ``meta`` (:func:`~telecam.station.reports.attempt_meta`): none
-        here; a study session's name the participant and the step."""
-        return {}
-
-    def _lay_out(self, wp: Workplace) -> None:
-        """Reset ``wp`` for a new trial: the task's fixed state, or a random layout (``randomize``);
-        a study session lays out its trial's own (:mod:`telecam.station.study_session`)."""
-        seed = int(self._rng.integers(2**31)) if self.config.randomize else None
-        wp.reset(seed, randomize=self.config.randomize)
+                                 reject=self.reject, settings=self.rules.camera_settings(self.mode))  # fmt: skip
 
     def _start_trial(self) -> None:
-        self._lay_out(self.workplace)
+        self.rules.lay_out(self.workplace, self._rng)
         self.link.reset()
-        self._owner, self._request, self._next = None, False, False
-        self._tcp, self._speed = None, 0.0
+        self.control.owner, self._request, self._next = None, False, False
+        self.control.forget_motion()
         self.trial += 1
-        self._post({"type": "trial_start", "trial": self.trial, "task": self.task, "mode": self.mode}, None)
+        self.rules.started(self)
+        self._post(TrialStart(trial=self.trial, task=self.task, mode=self.mode).dump(), None)
 
     def _final_action(self) -> None:
         wp = self.workplace
         if wp.done:
             raise TelecamError("final action: the trial is over; start a new trial (Enter)")
+        view = Viewpoint.from_offset(wp.camera_position - wp.target().position).degrees
         self.link.stop()
-        self._owner = None
+        self.control.owner = None
         attempt = wp.close_gripper() if wp.phase == "pick" else wp.open_gripper()
         if attempt is None:
             return
-        meta = attempt_meta(self.mode, self.id[:8], self.trial, self.link.prediction, **self._record_meta())
+        meta = attempt_meta(self.mode, self.id[:8], self.trial, self.link.prediction, **self.rules.record_meta())
         record_id = f"station-{self._run_id}-{self.id[:8]}-t{self.trial}-{attempt.action}{len(wp.attempts)}"
         try:
             record = wp.record_attempt(attempt, id=record_id, meta=meta)
         except TelecamError as e:
             self.reject(f"attempt not recorded: {e}")
-            self._post(outcome_message(attempt, wp.trial, None, meta.get("model_version")), None)
+            self._post(outcome_message(attempt, wp.trial, None, meta.get("model_version")).dump(), None)
         else:
             self.recorded += 1
             self._record(record)
-            self._post(outcome_message(attempt, wp.trial, record_id, meta.get("model_version")), None)
+            self._post(outcome_message(attempt, wp.trial, record_id, meta.get("model_version")).dump(), None)
         self.link.forget()
+        self.rules.finished(self, attempt, view)
 
     # -- control -------------------------------------------------------------------------------------
-    def _release_stale(self) -> None:
-        held = self._held
-        if (held.gripper.hold or held.camera.hold) and self._clock() - self._held_at > HOLD_TIMEOUT_S:
-            self._held = Control(held.seq)
-            self.reject(f"inputs released: no word from the page for {HOLD_TIMEOUT_S:g} s")
-
     def _arbitrate(self) -> None:
-        g, c = self._held.gripper, self._held.camera
         wp = self.workplace
-        if self._owner == "gripper" and not g.hold:
-            self._owner = None
+        released, taken = self.control.arbitrate(can_grip=not wp.done)
+        if released:
             wp.end_gripper_hold()
-        elif self._owner == "camera" and not c.hold:
-            self._owner = None
-        if self._owner is None:
-            if g.hold and not wp.done:
-                self._owner = "gripper"
-                self.link.stop()
-                self._request = self._next = False
-                wp.begin_gripper_hold()
-            elif c.hold:
-                self._owner = "camera"
+        if taken:
+            self.link.stop()
+            self._request = self._next = False
+            wp.begin_gripper_hold()
 
     def _advance(self, dt: float) -> None:
-        wp = self.workplace
-        if self._owner == "gripper":
-            g = self._held.gripper
-            t0 = wp.time
-            if g.moving:
-                velocity = np.asarray(g.move) * self.config.gripper_speed
-                wp.move_gripper(GripperCommand(velocity, g.yaw * self.config.yaw_rate, dt))
-            else:
-                wp.wait(dt)
-            # Dyna-Cam follows the gripper; the other modes' camera stays, but the controller's log sees
-            # the gripper move, which separates one camera movement from the next (MPaI)
-            self._camera_tick(t0, dt, follow=True)
-            return
-        busy = self._owner == "camera" or self._request or self._next or self.flying or self.mode == "dynamic"
-        if busy:
-            self._camera_tick(wp.time, dt)
-        else:
-            wp.wait(dt)
-
-    def _stationary(self) -> bool:
-        return self._owner != "gripper" and self._speed < STATIONARY_SPEED
-
-    def _camera_tick(self, t0: float, dt: float, *, follow: bool = False) -> None:
+        """One step of ``dt`` seconds through the camera link (the one place the clock moves): the
+        gripper's while it has control (the camera mode's log sees it move, which separates one
+        camera movement from the next: MPaI), else the camera's while it is busy, else an idle one."""
+        wp, control = self.workplace, self.control
         request, self._request = self._request, False
         next_view, self._next = self._next, False
-        c = self._held.camera
-        manual = np.asarray(c.dir) if self._owner == "camera" and c.pushed else None
-        self.link.tick(self.workplace, t0, dt, manual=manual, request=request, stationary=self._stationary(),
-                       follow=follow, next_view=next_view)  # fmt: skip
-
-    def _measure_speed(self, dt: float) -> None:
-        tcp = self.workplace.gripper().position
-        if self._tcp is not None:
-            self._speed = float(np.linalg.norm(tcp - self._tcp)) / dt
-        self._tcp = tcp
+        if control.owner == "gripper":
+            command = control.gripper_command(dt, self.config.gripper_speed, self.config.yaw_rate)
+            self.link.step(wp, dt, gripper=command, holding=True, next_view=next_view)  # no request: refused
+            return
+        busy = control.owner == "camera" or request or next_view or self.flying or self.link.follows_gripper
+        if not busy:
+            self.link.idle(wp, dt)
+            return
+        self.link.step(wp, dt, manual=control.trackpad, request=request, stationary=control.stationary,
+                       next_view=next_view)  # fmt: skip
