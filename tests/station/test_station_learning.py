@@ -53,9 +53,14 @@ def test_trainer_process_learns_from_the_growing_database(tmp_path) -> None:
             assert (version, loaded, folder.name) == (3, 3, "v0003")
             for s in seqs[3:]:
                 store.add(s)
-            _wait_for(lambda: (latest_checkpoint(out) or (0,))[0] == 4, 60, "a checkpoint of the grown database")
-            _, _, info = load_checkpoint(out / "v0004")
-            assert info["db_records"] == 5 and info["version"] == 4
+
+            def grown() -> dict | None:  # the trainer may poll between the two adds: v4 of 4 records, then v5
+                latest = latest_checkpoint(out)
+                info = load_checkpoint(latest[1])[2] if latest and latest[0] >= 4 else None
+                return info if info and info["db_records"] == 5 else None
+
+            info = _wait_for(grown, 60, "a checkpoint of the grown database")
+            assert info["version"] >= 4
         finally:
             trainer.stop()
     assert not trainer.alive
