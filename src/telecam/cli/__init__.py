@@ -27,6 +27,9 @@ COMMAND_MODULES = (
     "telecam.cli.station",
     "telecam.cli.study",
     "telecam.cli.report",
+    "telecam.cli.export",
+    "telecam.cli.explain",
+    "telecam.cli.plots",
 )
 """Modules (imported lazily, in this order) that add subcommands."""
 
