@@ -177,17 +177,30 @@ def test_refusals_are_one_line_and_keep_what_is_there(tmp_path, records, capsys)
 
 @pytest.mark.skipif(
     not os.environ.get("TELECAM_LEROBOT_PYTHON"),
-    reason="no Python with lerobot 0.4.x (it pins torch < 2.11): set TELECAM_LEROBOT_PYTHON to one",
+    reason="no Python with lerobot 0.4.x (it pins torch < 2.11): bash scripts/lerobot-env makes one, "
+    "TELECAM_LEROBOT_PYTHON=.venv-lerobot/bin/python runs this",
 )
-def test_lerobot_loads_the_export(exported, records) -> None:  # pragma: no cover - needs lerobot
+def test_lerobot_loads_the_export(exported, records, tmp_path) -> None:  # pragma: no cover - needs lerobot
     out, _ = exported
     script = textwrap.dedent(f"""
+        import json
         from lerobot.datasets.lerobot_dataset import LeRobotDataset
         ds = LeRobotDataset("telecam/export", root={str(out)!r})
-        print(ds.num_episodes, ds.num_frames, ds[0]["observation.state"].shape[0], ds[0]["task"])
+        lengths = [int(n) for n in ds.meta.episodes["length"]]
+        last = ds[ds.num_frames - 1]
+        print(json.dumps({{"episodes": ds.num_episodes, "frames": ds.num_frames, "fps": ds.fps, "lengths": lengths,
+                          "state": last["observation.state"].tolist(), "task": last["task"],
+                          "episode": int(last["episode_index"]), "stats": list(ds.meta.stats)}}))
     """)
     python = Path(os.environ["TELECAM_LEROBOT_PYTHON"])
-    done = subprocess.run([str(python), "-c", script], capture_output=True, text=True, timeout=300, check=True)
-    episodes, frames, width, *task = done.stdout.split()
-    assert (int(episodes), int(frames), int(width)) == (N, sum(len(s.trajectory) for s in records), 14)
-    assert " ".join(task) == TASK_TEXT[records[0].task]
+    env = {**os.environ, "HF_HUB_OFFLINE": "1", "HF_HOME": str(tmp_path / "hf")}
+    done = subprocess.run([str(python), "-c", script], capture_output=True, text=True, timeout=300, env=env)
+    assert done.returncode == 0, done.stderr[-2000:]
+    got = json.loads(done.stdout.strip().splitlines()[-1])
+    assert (got["episodes"], got["fps"]) == (N, 10)
+    assert got["lengths"] == [len(s.trajectory) for s in records] and got["frames"] == sum(got["lengths"])
+    last = records[-1]
+    assert got["episode"] == N - 1 and got["task"] == TASK_TEXT[last.task]
+    np.testing.assert_allclose(got["state"][8:11], last.trajectory[-1, 1:], atol=1e-6, rtol=0)
+    np.testing.assert_allclose(got["state"][0:3], last.gripper.position, atol=1e-6, rtol=0)
+    assert {"observation.state", "action", "timestamp"} <= set(got["stats"])

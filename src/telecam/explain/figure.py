@@ -3,9 +3,9 @@
 The sphere around the target seen from straight above in Lambert's equal-area projection
 (:func:`telecam.explain.scores.equal_area`: equal areas of the sphere stay equal, rings of
 constant theta are circles, phi is the angle from +x towards +y). The feasible candidates'
-scores are the heat map; marked on it: the current view (a white circle), the camera's flown
-path (a dotted line), the operator's final view (a black cross), the chosen view (a red star,
-the argmax) and the alternatives (numbered diamonds).
+scores are the heat map (from 0 to the state's best score); marked on it: the current view (a
+white circle), the camera's flown path (a dotted line), the operator's final view (a black
+cross), the chosen view (a red star, the argmax) and the alternatives (numbered diamonds).
 """
 
 from __future__ import annotations
@@ -41,9 +41,10 @@ def explanation_figure(expl: Explanation) -> Any:
     ends = xy[tri.triangles]  # (T, 3, 2): drop the triangles that bridge the region's gaps (its hull)
     edges = np.linalg.norm(ends - np.roll(ends, 1, axis=1), axis=2).max(axis=1)
     tri.set_mask(edges > 2.5 * np.median(edges))
-    heat = ax.tricontourf(tri, expl.scores, levels=np.linspace(0.0, 1.0, 21), cmap="viridis", vmin=0.0, vmax=1.0)
+    top = max(0.05, float(expl.scores.max()))  # the colours span this state's scores: a low-scoring state shows too
+    heat = ax.tricontourf(tri, expl.scores, levels=np.linspace(0.0, top, 21), cmap="viridis", vmin=0.0, vmax=top)
     ax.scatter(xy[:, 0], xy[:, 1], s=3, c="k", alpha=0.25, linewidths=0)
-    fig.colorbar(heat, ax=ax, shrink=0.8, label="score (the model's p of a good view)")
+    fig.colorbar(heat, ax=ax, shrink=0.8, format="%.2f", label="score (the model's p of a good view)")
     path = _xy(expl.path[:, 0], expl.path[:, 1])
     shown = np.vstack([xy, path])
     lo, hi = shown.min(axis=0) - 0.2, shown.max(axis=0) + 0.2
