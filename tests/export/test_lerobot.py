@@ -204,3 +204,29 @@ def test_lerobot_loads_the_export(exported, records, tmp_path) -> None:  # pragm
     np.testing.assert_allclose(got["state"][8:11], last.trajectory[-1, 1:], atol=1e-6, rtol=0)
     np.testing.assert_allclose(got["state"][0:3], last.gripper.position, atol=1e-6, rtol=0)
     assert {"observation.state", "action", "timestamp"} <= set(got["stats"])
+
+
+def test_data_files_roll_over_by_size_and_chunks_by_count(tmp_path, records, monkeypatch) -> None:
+    import telecam.export.lerobot as lr
+
+    monkeypatch.setattr(lr, "DATA_FILE_MB", 2e-3)  # about 2 kB: a few episodes per file
+    monkeypatch.setattr(lr, "CHUNKS_SIZE", 3)
+    export_lerobot(records[:20], tmp_path / "ds")
+    eps = pq.read_table(tmp_path / "ds/meta/episodes/chunk-000/file-000.parquet").to_pydict()
+    places = list(zip(eps["data/chunk_index"], eps["data/file_index"], strict=True))
+    files = sorted(set(places))
+    assert len(files) > 3 and files[:4] == [(0, 0), (0, 1), (0, 2), (1, 0)]  # 3 files a chunk, then the next
+    for i, (chunk, file) in enumerate(places):
+        table = pq.read_table(tmp_path / f"ds/data/chunk-{chunk:03d}/file-{file:03d}.parquet").to_pydict()
+        rows = [j for j, e in enumerate(table["episode_index"]) if e == i]
+        assert len(rows) == eps["length"][i]  # an episode is never split across files
+        assert table["index"][rows[0]] == eps["dataset_from_index"][i]
+
+
+def test_fps_is_the_records_rate_or_the_given_one(tmp_path, make_sequence) -> None:
+    seq = make_sequence()  # rows 0.5 s apart
+    assert export_lerobot([seq], tmp_path / "a").fps == 2
+    assert export_lerobot([seq], tmp_path / "b", fps=30).fps == 30
+    with pytest.raises(ConfigError, match="fps must be >= 1"):
+        export_lerobot([seq], tmp_path / "c", fps=0)
+    assert not (tmp_path / "c").exists()
