@@ -78,3 +78,24 @@ def test_plots_command_draws_a_checkpoints_curve_and_errors(tmp_path, capsys) ->
     save_checkpoint(tmp_path / "bare", build_network(cfg), cfg)
     assert main(["plots", "--model", str(tmp_path / "bare")]) == 2
     assert "keeps no training curve" in capsys.readouterr().err
+
+
+def test_cv_fills_the_folds_curves_and_they_are_drawn(tmp_path) -> None:
+    from telecam.model.config import ModelConfig
+    from telecam.training.config import TrainConfig
+    from telecam.training.cv import cross_validate
+    from telecam.training.plots import write_cv_curves
+
+    curves: dict = {}
+    tcfg = TrainConfig(epochs=2, validation=0.15, progress=False, along=0)
+    cross_validate(generate(60, seed=5), folds=2, variants=["contrastive-2s", "contrastive-0s"],
+                   model_config=ModelConfig(hidden=(16,)), train_config=tcfg, curves=curves)  # fmt: skip
+    assert set(curves) == {"contrastive-2s", "contrastive-0s"}
+    assert all(len(folds) == 2 and all(len(c) >= 1 for c in folds) for folds in curves.values())
+    csv_path, png = write_cv_curves(curves, tmp_path)
+    assert png.read_bytes()[:8] == PNG
+    rows = list(csv.DictReader(csv_path.open()))
+    assert set(rows[0]) == {"row", "fold", *CURVE_COLUMNS}
+    assert {(r["row"], r["fold"]) for r in rows} == {(v, str(k)) for v in curves for k in range(2)}
+    with pytest.raises(ConfigError, match="at least one row"):
+        write_cv_curves({}, tmp_path)

@@ -21,7 +21,7 @@ from telecam.model.config import VARIANTS, ModelConfig
 from telecam.training.config import ROWS, TrainConfig
 from telecam.training.dataset import TrainingSet
 from telecam.training.evaluate import evaluate_network, summarize
-from telecam.training.loop import train_model
+from telecam.training.loop import EpochRecord, train_model
 
 __all__ = ["ROWS", "cross_validate", "fold_indices", "row_config"]
 
@@ -65,16 +65,15 @@ class _Folds:
         self.n = len(sequences)
         self.splits = splits
 
-    def run(self, k: int, row: str, tcfg: TrainConfig) -> tuple[np.ndarray, int]:
-        """Fold ``k``'s test errors (degrees) and the epoch kept, for ``row``."""
+    def run(self, k: int, row: str, tcfg: TrainConfig) -> tuple[np.ndarray, int, list[EpochRecord]]:
+        """Fold ``k``'s test errors (degrees), the epoch kept and the training curve, for ``row``."""
         cfg = self.configs[row]
         data = self.built[(cfg.features, cfg.ablate)]
         test = self.splits[k]
         train = data.from_origins(np.setdiff1d(np.arange(self.n), test))  # with the requests along their flights
         result = train_model(train, cfg, replace(tcfg, seed=tcfg.seed + k))
-        return evaluate_network(
-            result.network, cfg, data.from_origins(test, derived=False), result.precision
-        ), result.best_epoch
+        errors = evaluate_network(result.network, cfg, data.from_origins(test, derived=False), result.precision)
+        return errors, result.best_epoch, result.curve
 
 
 _WORKER: tuple[_Folds, TrainConfig] | None = None
@@ -87,7 +86,7 @@ def _start_worker(sequences: list[ControlSequence], configs: dict[str, ModelConf
     _WORKER = (_Folds(sequences, configs, splits, tcfg.along), tcfg)
 
 
-def _work(job: tuple[int, str]) -> tuple[np.ndarray, int]:
+def _work(job: tuple[int, str]) -> tuple[np.ndarray, int, list[EpochRecord]]:
     if _WORKER is None:  # pragma: no cover - the pool's initializer always ran
         raise RuntimeError("cv worker used before it was started")
     return _WORKER[0].run(*job, _WORKER[1])
@@ -103,6 +102,7 @@ def cross_validate(
     train_config: TrainConfig | None = None,
     progress: bool = False,
     jobs: int = 1,
+    curves: dict[str, list[list[EpochRecord]]] | None = None,
 ) -> dict[str, dict[str, float | int]]:
     """Per row of ``variants`` (:data:`ROWS`), the summary of the test errors pooled over the folds
     (:func:`~telecam.training.evaluate.summarize`), with ``best_epoch_mean``: the mean epoch
@@ -111,7 +111,9 @@ def cross_validate(
     ``jobs`` > 1 trains that many models at once in worker processes, each with an equal share
     of this process's torch threads (on a 2-core CPU two one-thread trainings do more than one
     two-thread training). Each model is seeded by its fold alone, so ``jobs`` changes only the
-    summation order inside the matmuls (float32 round-off).
+    summation order inside the matmuls (float32 round-off). ``curves``, when given, is filled
+    with each row's training curve per fold, in fold order
+    (:func:`telecam.training.plots.write_cv_curves` draws them).
     """
     if jobs < 1:
         raise ConfigError(f"cv: jobs must be >= 1, got {jobs}")
@@ -121,7 +123,7 @@ def cross_validate(
     splits = fold_indices(len(sequences), folds, seed)
     jobs_list = [(k, v) for k in range(folds) for v in variants]
     bar = tqdm(total=len(jobs_list), desc="cv", unit="model", disable=(not progress) or None, leave=False)
-    results: list[tuple[np.ndarray, int]] = []
+    results: list[tuple[np.ndarray, int, list[EpochRecord]]] = []
     if jobs == 1:
         plan = _Folds(sequences, configs, splits, tcfg.along)
         for k, v in jobs_list:
@@ -142,7 +144,9 @@ def cross_validate(
     bar.close()
     errors: dict[str, list[np.ndarray]] = {v: [] for v in variants}
     epochs: dict[str, list[int]] = {v: [] for v in variants}
-    for (_, v), (err, epoch) in zip(jobs_list, results, strict=True):
+    for (_, v), (err, epoch, curve) in zip(jobs_list, results, strict=True):
         errors[v].append(err)
         epochs[v].append(epoch)
+        if curves is not None:
+            curves.setdefault(v, []).append(curve)
     return {v: {**summarize(np.concatenate(errors[v])), "best_epoch_mean": float(np.mean(epochs[v]))} for v in variants}

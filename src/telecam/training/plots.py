@@ -3,6 +3,7 @@ pyplot, no global state; matplotlib is imported inside the functions).
 
 - :func:`write_training_curves`: the training loss per epoch and, where a split was held out,
   the validation loss and the validation error (degrees), with the kept epoch marked;
+- :func:`write_cv_curves`: the same for every fold of every row of a cross-validation;
 - :func:`write_evaluation_plots`: the histogram of the prediction errors (degrees, with the
   10/20/30 deg thresholds of Table 1) and the error by task and by phase (box plots);
 - :func:`evaluation_labels`: the task and phase of each sequence those errors belong to.
@@ -24,7 +25,13 @@ from telecam.errors import ConfigError
 from telecam.training.evaluate import THRESHOLDS_DEG
 from telecam.training.loop import EpochRecord
 
-__all__ = ["CURVE_COLUMNS", "evaluation_labels", "write_evaluation_plots", "write_training_curves"]
+__all__ = [
+    "CURVE_COLUMNS",
+    "evaluation_labels",
+    "write_cv_curves",
+    "write_evaluation_plots",
+    "write_training_curves",
+]
 
 CURVE_COLUMNS = ("epoch", "run", "train_loss", "val_loss", "val_error_deg", "seconds")
 """The columns of ``training_curves.csv`` (an :class:`EpochRecord`'s fields)."""
@@ -100,6 +107,44 @@ def write_training_curves(
         if ax.lines:
             ax.legend(fontsize=8)
     return csv_path, _save(fig, out / "training_curves.png")
+
+
+def write_cv_curves(
+    curves: Mapping[str, Sequence[Sequence[EpochRecord | Mapping[str, Any]]]], out_dir: str | Path
+) -> tuple[Path, Path]:
+    """Write ``cv_curves.csv`` (a ``row`` and a ``fold`` column before :data:`CURVE_COLUMNS`) and
+    ``cv_curves.png`` (one column of panels per row: the loss and the validation error of each
+    fold) into ``out_dir``; ``curves`` maps each row of ``telecam cv`` to its folds' curves, in
+    fold order (:func:`telecam.training.cv.cross_validate`'s ``curves``)."""
+    from matplotlib.figure import Figure
+
+    table = {row: [_rows(c) for c in folds] for row, folds in curves.items()}
+    if not table or any(not folds or not all(folds) for folds in table.values()):
+        raise ConfigError("cv curves need at least one row with at least one epoch per fold")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    csv_path = out / "cv_curves.csv"
+    with csv_path.open("w", newline="", encoding="utf-8") as f:
+        writer = csv.DictWriter(f, fieldnames=("row", "fold", *CURVE_COLUMNS))
+        writer.writeheader()
+        for row, folds in table.items():
+            for k, rows in enumerate(folds):
+                writer.writerows({"row": row, "fold": k, **{c: ("" if v is None else v) for c, v in r.items()}}
+                                 for r in rows)  # fmt: skip
+    fig = Figure(figsize=(3.6 * len(table), 5.6), layout="constrained")
+    axes = fig.subplots(2, len(table), squeeze=False)
+    for j, (row, folds) in enumerate(table.items()):
+        loss_ax, err_ax = axes[0, j], axes[1, j]
+        for k, rows in enumerate(folds):
+            part = [r for r in rows if r["run"] == "train"] or rows
+            ep = [int(r["epoch"]) for r in part]
+            loss_ax.plot(ep, [_float(r["train_loss"]) for r in part], color=f"C{k % 10}", lw=1, label=f"fold {k}")
+            loss_ax.plot(ep, [_float(r["val_loss"]) for r in part], ":", color=f"C{k % 10}", lw=1)
+            err_ax.plot(ep, [_float(r["val_error_deg"]) for r in part], color=f"C{k % 10}", lw=1)
+        loss_ax.set(title=row, xlabel="epoch", ylabel="loss (solid: training, dotted: validation)")
+        err_ax.set(xlabel="epoch", ylabel="validation error (deg)")
+        loss_ax.legend(fontsize=7)
+    return csv_path, _save(fig, out / "cv_curves.png")
 
 
 def evaluation_labels(sequences: Sequence[ControlSequence]) -> tuple[list[str], list[str]]:
