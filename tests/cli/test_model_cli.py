@@ -30,6 +30,8 @@ def test_train_writes_a_checkpoint(model: Path) -> None:
     assert (model / "model.safetensors").is_file()
     cfg = json.loads((model / "config.json").read_text())
     assert cfg["model"]["variant"] == "contrastive-2s" and cfg["info"]["sequences"] == 60
+    rows = (model / "training_curves.csv").read_text().splitlines()
+    assert len(rows) == 1 + len(cfg["info"]["training"]["curve"]) and (model / "training_curves.png").stat().st_size
 
 
 def test_predict_prints_one_line_per_record(model: Path, data: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -50,6 +52,17 @@ def test_evaluate_json_and_table(model: Path, data: Path, capsys: pytest.Capture
     assert 0 < result["n"] <= 60
     assert main(["evaluate", "--model", str(model), "--data", str(data)]) == 0
     assert "Contrastive-2s" in capsys.readouterr().out
+
+
+def test_evaluate_and_cv_write_their_plots(model: Path, data: Path, tmp_path: Path) -> None:
+    assert main(["evaluate", "--model", str(model), "--data", str(data), "--json", "--plots", str(tmp_path / "e")]) == 0
+    assert {"evaluation.csv", "error_histogram.png", "error_by_task.png", "error_by_phase.png"} <= {
+        p.name for p in (tmp_path / "e").iterdir()
+    }
+    argv = ["cv", "--data", str(data), "--folds", "2", *FAST, "--variants", "contrastive-2s", "--json"]
+    assert main([*argv, "--plots", str(tmp_path / "c")]) == 0
+    rows = (tmp_path / "c" / "cv_curves.csv").read_text().splitlines()
+    assert len(rows) == 1 + 2 * 2 and (tmp_path / "c" / "cv_curves.png").is_file()  # 2 folds x 2 epochs
 
 
 def test_cv_reports_the_three_variants_and_the_papers_inputs(data: Path, capsys: pytest.CaptureFixture[str]) -> None:

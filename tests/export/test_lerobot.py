@@ -146,8 +146,11 @@ def test_database_and_jsonl_give_the_same_dataset(tmp_path, records, exported, c
     assert main(["export-lerobot", "--db", str(db), "--out", str(tmp_path / "a")]) == 0
     assert "wrote 50 episodes" in capsys.readouterr().out
     assert main(["export-lerobot", "--data", str(jsonl), "--out", str(tmp_path / "b")]) == 0
+    assert main(["export", "--db", str(db), "--format", "lerobot", "--out", str(tmp_path / "c")]) == 0
+    assert "wrote 50 episodes" in capsys.readouterr().out
     for rel in ("data/chunk-000/file-000.parquet", "meta/episodes/chunk-000/file-000.parquet"):
         assert pq.read_table(tmp_path / "a" / rel).equals(pq.read_table(tmp_path / "b" / rel))
+        assert pq.read_table(tmp_path / "a" / rel).equals(pq.read_table(tmp_path / "c" / rel))
     # both sources store records rounded to 6 decimals (micrometres); the in-memory export is not rounded
     a = pq.read_table(tmp_path / "a/data/chunk-000/file-000.parquet").to_pydict()
     ref = pq.read_table(exported[0] / "data/chunk-000/file-000.parquet").to_pydict()

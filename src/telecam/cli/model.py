@@ -61,6 +61,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--model", required=True, metavar="DIR")
     _data_args(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--plots", metavar="DIR", help="also write the error histogram and the error by task and phase")
     p.set_defaults(func=cmd_evaluate)
 
     p = sub.add_parser("cv", help="k-fold cross-validation of the three variants (Table 1)")
@@ -82,6 +83,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     input_args(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--plots", metavar="DIR", help="also write every row's training curve per fold (PNG, CSV)")
     p.set_defaults(func=cmd_cv)
 
     p = sub.add_parser("predict", help="the best views for each record's state, one JSON line per record")
@@ -124,6 +126,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     from telecam.training import distributed
     from telecam.training.dataset import TrainingSet
     from telecam.training.loop import train_model
+    from telecam.training.plots import write_training_curves
 
     seqs = _records(args)
     tcfg = train_config(args)
@@ -142,6 +145,7 @@ def cmd_train(args: argparse.Namespace) -> int:
                     "world_size": world, "replicas_agree": agree, "training": result.info(),
                     "cpu": cpu_summary()}  # fmt: skip
             out = save_checkpoint(args.out, result.network, mcfg, info)
+            write_training_curves(result.curve, out, result.best_epoch)
             held = result.validation_sequences
             chosen = (f"epoch {result.best_epoch} of {len(result.curve)} run, chosen on {held} held-out sequences"
                       if held else f"{len(result.curve)} epochs, no held-out split")  # fmt: skip
@@ -159,7 +163,12 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
     net, cfg, _ = load_checkpoint(args.model)
     seqs = load_sequences(args.data, args.skip_invalid)
-    result = summarize(evaluate_network(net, cfg, TrainingSet.build(seqs, cfg, along=0)))
+    errors = evaluate_network(net, cfg, TrainingSet.build(seqs, cfg, along=0))
+    result = summarize(errors)
+    if args.plots:
+        from telecam.training.plots import evaluation_labels, write_evaluation_plots
+
+        write_evaluation_plots(errors, *evaluation_labels(seqs), args.plots)
     print(json.dumps(result) if args.json else _table_with_ceiling({cfg.variant: result}, seqs))
     return 0
 
@@ -189,9 +198,15 @@ def cmd_cv(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(describe(tcfg.precision, device_name(tcfg.device), training=True), file=sys.stderr)
     start = time.perf_counter()
+    curves: dict[str, Any] | None = {} if args.plots else None
     result: dict[str, Any] = cross_validate(seqs, folds=args.folds, seed=args.seed, variants=args.variants,
                                             model_config=model_config(args), train_config=tcfg,
-                                            progress=not args.quiet, jobs=cv_jobs(args.jobs))  # fmt: skip
+                                            progress=not args.quiet, jobs=cv_jobs(args.jobs),
+                                            curves=curves)  # fmt: skip
+    if curves is not None:
+        from telecam.training.plots import write_cv_curves
+
+        write_cv_curves(curves, args.plots)
     seconds = time.perf_counter() - start
     if args.json:
         print(json.dumps(result))

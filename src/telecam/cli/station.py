@@ -29,9 +29,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_config_flags(p, StudyConfig)
     p.set_defaults(func=cmd_serve)
 
-    p = sub.add_parser("export", help="write a station database's records as telecam-sequence v1 JSONL")
+    p = sub.add_parser("export", help="write a station database's records as telecam-sequence v1 JSONL (or LeRobot)")
     p.add_argument("--db", required=True, metavar="FILE")
-    p.add_argument("--out", required=True, metavar="FILE.jsonl")
+    p.add_argument("--out", required=True, metavar="FILE.jsonl|DIR")
+    p.add_argument("--format", choices=("jsonl", "lerobot"), default="jsonl",
+                   help="jsonl: telecam-sequence v1 (default); lerobot: a LeRobot v3.0 dataset folder "
+                        "(as telecam export-lerobot, docs/export.md)")  # fmt: skip
     p.set_defaults(func=cmd_export)
 
     p = sub.add_parser("station-bench", help="frames/s in a Chromium tab and the input-to-frame delay")
@@ -82,6 +85,13 @@ def cmd_export(args: argparse.Namespace) -> int:
         seqs = store.sequences()
     if not seqs:
         raise DataError("no recorded sequences", where=args.db)
+    if args.format == "lerobot":
+        from telecam.export import export_lerobot
+
+        done = export_lerobot(seqs, args.out)
+        print(f"wrote {done.episodes} episodes ({done.frames} frames, {done.fps} frames/s) "
+              f"from {args.db} to {done.out} (LeRobot v3.0)")  # fmt: skip
+        return 0
     n = write_sequences(args.out, seqs)
     print(f"wrote {n} records from {args.db} to {args.out}")
     return 0
