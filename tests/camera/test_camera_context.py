@@ -69,3 +69,10 @@ def test_tick_validates_source_and_event() -> None:
         CameraTick(v, v.position(TARGET), TARGET, "auto", event="teleported")
     with pytest.raises(CommandError, match="position"):
         CameraTick(v, [0.0, 0.0, np.nan], TARGET)  # type: ignore[arg-type]
+
+
+def test_a_trusted_context_is_built_unchecked_but_its_trackpad_is_still_scaled() -> None:
+    ctx = CameraContext.trusted(0.5, Viewpoint(1.0, 0.0), TARGET, GRIPPER, True, np.array([3.0, 4.0]), False, None)
+    assert ctx.trackpad.tolist() == [0.6, 0.8] and ctx.target is TARGET
+    idle = CameraContext.trusted(0.5, Viewpoint(1.0, 0.0), TARGET, GRIPPER, False, None, False, None)
+    assert not idle.has_manual_input and idle.trackpad.tolist() == [0.0, 0.0]

@@ -61,8 +61,17 @@ def trackpad_vector(direction: str | ArrayLike | None) -> FloatArray:
         raise CommandError(f"camera command: trackpad must be 2 numbers or a direction, got {direction!r}") from None
     if v.shape != (2,) or not np.all(np.isfinite(v)):
         raise CommandError(f"camera command: trackpad input must be 2 finite numbers, got {v.tolist()}")
+    return _unit_clipped(v).copy()
+
+
+_NO_INPUT = np.zeros(2)
+_NO_INPUT.setflags(write=False)
+
+
+def _unit_clipped(v: FloatArray) -> FloatArray:
+    """``v`` ``(2,)`` scaled to length 1 when longer (the trackpad's rule, :func:`trackpad_vector`)."""
     n = float(np.hypot(v[0], v[1]))
-    return v / n if n > 1.0 else v.copy()
+    return v / n if n > 1.0 else v
 
 
 def _point(value: ArrayLike, name: str) -> FloatArray:
@@ -99,6 +108,8 @@ class CameraContext:
     state: ManipulationState | None = None
 
     def __post_init__(self) -> None:
+        """Check and normalise a context built by hand (the boundary: tests, benchmarks, a robot's
+        backend); the driver's per-tick contexts come from :meth:`trusted` and are not re-checked."""
         if isinstance(self.time, bool) or not isinstance(self.time, int | float) or not np.isfinite(self.time):
             raise CommandError(f"camera context: time must be finite seconds, got {self.time!r}")
         if not isinstance(self.view, Viewpoint):
@@ -115,6 +126,37 @@ class CameraContext:
             object.__setattr__(self, name, bool(getattr(self, name)))
         if self.state is not None and not isinstance(self.state, ManipulationState):
             raise CommandError(f"camera context: state must be a ManipulationState, got {type(self.state).__name__}")
+
+    @classmethod
+    def trusted(
+        cls,
+        time: float,
+        view: Viewpoint,
+        target: FloatArray,
+        gripper: FloatArray,
+        gripper_stationary: bool,
+        manual: FloatArray | None,
+        request: bool,
+        state: ManipulationState | None,
+    ) -> CameraContext:
+        """A tick's context from inputs already checked where they entered (a workplace's own
+        time, view and positions ``(3,)``; the trackpad ``(right, up)`` checked by the page's
+        protocol or made by a simulated participant), built 30 or more times a second without
+        re-checking them; only the trackpad is scaled to length <= 1 (``None``: no input).
+        """
+        ctx = object.__new__(cls)
+        for name, value in (
+            ("time", time),
+            ("view", view),
+            ("target", target),
+            ("gripper", gripper),
+            ("gripper_stationary", gripper_stationary),
+            ("manual", _NO_INPUT if manual is None else _unit_clipped(manual)),
+            ("request", request),
+            ("state", state),
+        ):
+            object.__setattr__(ctx, name, value)
+        return ctx
 
     @property
     def trackpad(self) -> FloatArray:

@@ -87,13 +87,14 @@ class CameraDriver:
                 wp.move_gripper(gripper)
             else:
                 wp.wait(dt)
-            ctx = CameraContext(t0, view, target, wp.gripper().position, False)  # the gripper where it went
+            moved = wp.gripper().position  # the gripper where it went
+            ctx = CameraContext.trusted(t0, view, target, moved, False, None, False, None)
             tick = c.update(ctx, dt)
             if tick.source is not None:  # at once: no camera time of its own
                 wp.set_camera(tick.view, look_at=tick.look_at if c.follows_gripper else None, source=tick.source)
         else:
             state = wp.request_view() if request else None
-            ctx = CameraContext(t0, view, target, wp.gripper().position, stationary, manual, request, state)
+            ctx = CameraContext.trusted(t0, view, target, wp.gripper().position, stationary, manual, request, state)
             tick = c.update(ctx, dt)
             if tick.source is None:
                 wp.wait(dt)
