@@ -197,3 +197,29 @@ def test_camera_path_validates_its_knots() -> None:
         PathPlanner().plan(*MOVE_60).state(float("nan"))
     hold = CameraPath.hold([1.0, 0.5, 0.6])
     assert hold.duration == 0.0 and hold.sample(3.0).theta == 1.0 and not hold.is_moving(0.0)
+
+
+def _hermite(path: CameraPath, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The cubic Hermite basis written out (the formula the path used before it took scipy's
+    spline): positions and velocities at ``t`` inside ``[0, duration]``, before clamping."""
+    k = np.clip(np.searchsorted(path.times, t, side="right") - 1, 0, path.times.size - 2)
+    h = (path.times[k + 1] - path.times[k])[..., None]
+    s = ((t - path.times[k]) / h[..., 0])[..., None]
+    p0, p1, v0, v1 = path.points[k], path.points[k + 1], path.velocities[k], path.velocities[k + 1]
+    s2, s3 = s * s, s * s * s
+    pos = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * h * v0 + (3 * s2 - 2 * s3) * p1 + (s3 - s2) * h * v1
+    vel = (6 * s2 - 6 * s) * (p0 - p1) / h + (3 * s2 - 4 * s + 1) * v0 + (3 * s2 - 2 * s) * v1
+    return pos, vel
+
+
+@pytest.mark.parametrize(("start", "goal"), [((60, 0), (40, 90)), ((30, -170), (80, 170)), ((50, 10), (50, 11))])
+def test_the_path_is_the_hermite_curve_through_its_knots(start: tuple[float, float], goal: tuple[float, float]) -> None:
+    planner = PathPlanner()
+    path = planner.plan(Viewpoint.from_degrees(*start), Viewpoint.from_degrees(*goal))
+    midway = planner.replan(path, 0.4 * path.duration, Viewpoint.from_degrees(45, -30))
+    for p in (path, midway):
+        t = np.concatenate([np.linspace(0.0, p.duration, 101), p.times])
+        pos, vel = p.state(t)
+        want_pos, want_vel = _hermite(p, t)
+        assert np.abs(pos - want_pos).max() < 1e-12 and np.abs(vel - want_vel).max() < 1e-12
+        assert pos[-1].tolist() == p.points[-1].tolist() and not np.any(vel[-1])  # exactly at the goal, at rest

@@ -2,17 +2,19 @@
 
 Coordinates are the viewpoint's own, ``(theta, phi, r)`` about the look-at point (radians,
 radians, metres; see :mod:`telecam.geometry.spherical`). Between knots the path is the cubic
-Hermite curve through the knots' positions and velocities, so position and velocity are
-continuous everywhere; every sample is clamped into the feasible region (a no-op up to
-rounding, since the planner keeps the knots and the curve inside).
+Hermite curve through the knots' positions and velocities
+(:class:`scipy.interpolate.CubicHermiteSpline`), so position and velocity are continuous
+everywhere; every sample is clamped into the feasible region (a no-op up to rounding, since the
+planner keeps the knots and the curve inside).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.interpolate import CubicHermiteSpline
 
 from telecam.errors import ConfigError
 from telecam.geometry.region import DEFAULT_REGION, FeasibleRegion
@@ -51,6 +53,7 @@ class CameraPath:
     points: FloatArray
     velocities: FloatArray
     region: FeasibleRegion = DEFAULT_REGION
+    _curve: CubicHermiteSpline | None = field(init=False, repr=False, default=None)
 
     def __post_init__(self) -> None:
         t = np.asarray(self.times, dtype=np.float64).reshape(-1)
@@ -68,6 +71,8 @@ class CameraPath:
         for name, value in (("times", t), ("points", p), ("velocities", v)):
             value.setflags(write=False)
             object.__setattr__(self, name, value)
+        if t.size > 1:
+            object.__setattr__(self, "_curve", CubicHermiteSpline(t, p, v, axis=0))
 
     @classmethod
     def hold(cls, point: ArrayLike, region: FeasibleRegion = DEFAULT_REGION) -> CameraPath:
@@ -92,22 +97,16 @@ class CameraPath:
         tq = np.asarray(t, dtype=np.float64)
         if not np.all(np.isfinite(tq)):
             raise ConfigError("camera path: sample times must be finite")
-        if self.times.size == 1:
+        if self._curve is None:
             shape = (*tq.shape, 3)
             return np.broadcast_to(self.points[0], shape).copy(), np.zeros(shape)
         tc = np.clip(tq, 0.0, self.duration)
-        k = np.clip(np.searchsorted(self.times, tc, side="right") - 1, 0, self.times.size - 2)
-        h = (self.times[k + 1] - self.times[k])[..., None]
-        s = ((tc - self.times[k]) / h[..., 0])[..., None]
-        p0, p1 = self.points[k], self.points[k + 1]
-        v0, v1 = self.velocities[k], self.velocities[k + 1]
-        s2, s3 = s * s, s * s * s
-        pos = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * h * v0 + (3 * s2 - 2 * s3) * p1 + (s3 - s2) * h * v1
-        vel = (6 * s2 - 6 * s) * (p0 - p1) / h + (3 * s2 - 4 * s + 1) * v0 + (3 * s2 - 2 * s) * v1
+        arrived = (tc >= self.duration)[..., None]  # exactly the goal, at rest (not the curve's rounding of it)
+        pos = np.where(arrived, self.points[-1], self._curve(tc))
         theta, phi = self.region.clamp(pos[..., 0], pos[..., 1])
         pos = np.stack([theta, phi, self.region.clamp_radius(pos[..., 2])], axis=-1)
-        outside = (tq < 0.0) | (tq > self.duration)
-        return pos, np.where(outside[..., None], 0.0, vel)
+        outside = (tq < 0.0)[..., None] | arrived
+        return pos, np.where(outside, 0.0, self._curve(tc, 1))
 
     def sample(self, t: float) -> Viewpoint:
         """The viewpoint at ``t`` seconds after the start."""
