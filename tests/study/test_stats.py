@@ -8,7 +8,8 @@ import pytest
 from scipy import stats
 from statsmodels.stats.power import TTestPower
 
-from telecam.study.stats import group_test, paired_tests, rm_anova
+from telecam.study.measures import condition_summary
+from telecam.study.stats import group_test, mean_sd, mean_sd_text, paired_tests, rm_anova
 
 # 6 participants x 3 conditions, made up by hand
 TABLE = pd.DataFrame(
@@ -83,3 +84,11 @@ def test_power_of_very_large_effects_is_finite() -> None:
     table = pd.DataFrame({"auto": np.arange(24.0) + 10.0, "manual": np.arange(24.0) + 12.0 + np.tile([0.0, 1.5], 12)})
     r = paired_tests(table, "auto")["auto vs manual"]
     assert abs(r["dz"]) > 2.0 and r["power"] == pytest.approx(1.0, abs=1e-6)
+
+
+def test_mean_and_sd_of_one_value_leave_the_sd_undefined() -> None:
+    assert mean_sd([2.0, 4.0, float("nan"), None]) == (3.0, pytest.approx(2**0.5))
+    assert mean_sd([2.0]) == (2.0, None) and mean_sd([]) == (None, None)
+    assert mean_sd_text(*mean_sd([2.0])) == "2.00 (-)"
+    one = condition_summary([{"participant": "P1", "condition": "auto", "success": True, "task_time": 9.5}])
+    assert one["auto"]["task_time"] == 9.5 and one["auto"]["task_time_sd"] is None

@@ -48,7 +48,7 @@ from telecam.lab.questionnaires import (
 from telecam.lab.store import StudyStore
 from telecam.study.analysis import analyze, reference_condition
 from telecam.study.measures import condition_summary, participant_means
-from telecam.study.stats import paired_tests, rm_anova
+from telecam.study.stats import mean_sd, paired_tests, rm_anova
 
 __all__ = [
     "ANOVA_DESIGNS",
@@ -173,9 +173,9 @@ def _demographics(answers: pd.DataFrame) -> dict[str, Any]:
         values = part.loc[part["item"] == f.key, "value"]
         if f.kind == "int":
             v = pd.to_numeric(values, errors="coerce").dropna()
-            out[f.key] = {"n": len(v), "mean": round(float(v.mean()), 2) if len(v) else None,
-                          "sd": round(float(v.std(ddof=1)), 2) if len(v) > 1 else None,
-                          "min": int(v.min()) if len(v) else None, "max": int(v.max()) if len(v) else None}  # fmt: skip
+            mean, sd = mean_sd(v, 2)
+            out[f.key] = {"n": len(v), "mean": mean, "sd": sd, "min": int(v.min()) if len(v) else None,
+                          "max": int(v.max()) if len(v) else None}  # fmt: skip
         elif f.kind == "choice":
             out[f.key] = {c: int((values == c).sum()) for c in f.choices} | {"not answered": n - len(values)}
         else:

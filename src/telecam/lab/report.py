@@ -28,6 +28,7 @@ from telecam.lab.analysis import GROUPED_DESIGNS, analyze_study
 from telecam.lab.questionnaires import CONTROL, LIKERT_MAX, LIKERT_MIN, SCALE_TITLES, TLX
 from telecam.study.plots import NAMES, plot_boxes, plot_fig7, plot_fig11, plot_ranking, stars
 from telecam.study.report import html_image, html_table, render_report
+from telecam.study.stats import mean_sd_text
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -110,12 +111,6 @@ def _figures(result: Mapping[str, Any], out: Path, trials: pd.DataFrame | None) 
     return files
 
 
-def _ms(s: Mapping[str, Any]) -> str | None:
-    if s.get("mean") is None:
-        return None
-    return f"{s['mean']:.2f} ({s['sd']:.2f})" if s.get("sd") is not None else f"{s['mean']:.2f}"
-
-
 def _progress_html(result: Mapping[str, Any]) -> str:
     rows = [[p["participant"], " > ".join(NAMES.get(c, c) for c in p["order"]), f"{p['progress']} / {p['steps']}",
              p["finished"], p["next"], p["trials"], p["answered_steps"]] for p in result["progress"]]  # fmt: skip
@@ -135,7 +130,10 @@ def _questionnaire_html(result: Mapping[str, Any], figures: list[Path]) -> str:
     rows: list[list[Any]] = []
     for e in q["scales"].values():
         blocks = {"All": e["summary"], **{g: v["summary"] for g, v in e.get("groups", {}).items()}}
-        rows.extend([e["title"], g, *[_ms(summary[c]) for c in conds]] for g, summary in blocks.items())
+        rows.extend(
+            [e["title"], g, *[mean_sd_text(summary[c]["mean"], summary[c]["sd"]) for c in conds]]
+            for g, summary in blocks.items()
+        )
     out.append(html_table(["scale", "group", *[f"{NAMES.get(c, c)} M (SD)" for c in conds]], rows))
     anova = [[e["title"], a.get("F"), a.get("df_num"), a.get("df_den"), a.get("p"), a.get("eta_p2"), a.get("note")]
              for e in q["scales"].values() if (a := e.get("anova"))]  # fmt: skip
@@ -173,7 +171,8 @@ def _demographics_html(demo: Mapping[str, Any]) -> str:
         if key == "n":
             continue
         if "mean" in v:
-            rows.append([key, f"M {v['mean']}, SD {v['sd']}, range {v['min']}-{v['max']} (n = {v['n']})"])
+            sd = "-" if v["sd"] is None else v["sd"]
+            rows.append([key, f"M {v['mean']}, SD {sd}, range {v['min']}-{v['max']} (n = {v['n']})"])
         else:
             rows.append([key, ", ".join(f"{c}: {n}" for c, n in v.items())])
     return f"<h2>Demographics</h2><p>{demo['n']} participants answered.</p>" + html_table(["field", "answers"], rows)

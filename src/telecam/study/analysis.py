@@ -27,7 +27,7 @@ import pandas as pd
 
 from telecam.geometry.region import DEFAULT_REGION, FeasibleRegion
 from telecam.study.measures import FIG7_MEASURES, assist_groups, condition_summary, participant_means, to_frame
-from telecam.study.stats import group_test, paired_tests, rm_anova
+from telecam.study.stats import group_test, mean_sd, paired_tests, rm_anova
 
 __all__ = ["VISIT_BIN_DEG", "analyze", "reference_condition", "visit_map"]
 
@@ -81,13 +81,6 @@ def _visits(frame: pd.DataFrame, predicted: str) -> dict[str, Any]:
     return out
 
 
-def _mean_sd(values: pd.Series) -> dict[str, float | None]:
-    v = pd.to_numeric(values, errors="coerce").dropna()
-    if v.empty:
-        return {"mean": None, "sd": None}
-    return {"mean": round(float(v.mean()), 4), "sd": round(float(v.std(ddof=1)), 4) if len(v) > 1 else 0.0}
-
-
 def _assist(frame: pd.DataFrame, condition: str = "assist", baseline: str = "manual") -> dict[str, Any]:
     groups = assist_groups(frame, condition)
     if not groups:
@@ -104,7 +97,11 @@ def _assist(frame: pd.DataFrame, condition: str = "assist", baseline: str = "man
     table4, table3 = {}, {}
     for name, ids in members.items():
         part = trials[trials["participant"].isin(ids)]
-        table4[name] = {m: _mean_sd(part[m]) for m in (*TABLE4_TRIAL, *TABLE4_MOVEMENT) if m in part.columns}
+        table4[name] = {
+            m: dict(zip(("mean", "sd"), mean_sd(part[m], 4), strict=True))
+            for m in (*TABLE4_TRIAL, *TABLE4_MOVEMENT)
+            if m in part.columns
+        }
         if baseline not in set(frame["condition"]):
             continue
         sub = frame[frame["participant"].isin(ids)]

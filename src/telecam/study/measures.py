@@ -25,6 +25,7 @@ import numpy as np
 import pandas as pd
 
 from telecam.errors import DataError
+from telecam.study.stats import mean_sd
 
 if TYPE_CHECKING:  # the analysis below needs neither the simulator nor the camera modes
     from telecam.camera.log import CameraSummary
@@ -122,13 +123,6 @@ def to_frame(rows: Iterable[Mapping[str, Any]] | pd.DataFrame, required: Sequenc
     return frame
 
 
-def _stat(values: pd.Series) -> tuple[float | None, float | None]:
-    v = pd.to_numeric(values, errors="coerce").dropna()
-    if v.empty:
-        return None, None
-    return float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else 0.0
-
-
 def condition_summary(
     rows: Iterable[Mapping[str, Any]] | pd.DataFrame,
     conditions: Sequence[str] | None = None,
@@ -150,9 +144,7 @@ def condition_summary(
         part = frame[frame["condition"] == c]
         entry: dict[str, Any] = {}
         for m in measures:
-            mean, sd = _stat(part[m]) if m in part.columns else (None, None)
-            entry[m] = None if mean is None else round(mean, 4)
-            entry[f"{m}_sd"] = None if sd is None else round(sd, 4)
+            entry[m], entry[f"{m}_sd"] = mean_sd(part[m], 4) if m in part.columns else (None, None)
         entry["n"] = len(part)
         entry["participants"] = int(part["participant"].nunique())
         out[c] = entry

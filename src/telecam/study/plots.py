@@ -24,6 +24,7 @@ from matplotlib.figure import Figure
 from telecam.camera.settings import MODE_NAMES
 from telecam.study.analysis import visit_map
 from telecam.study.measures import FIG7_MEASURES, to_frame
+from telecam.study.stats import mean_sd, mean_sd_text
 
 __all__ = ["LABELS", "plot_boxes", "plot_fig7", "plot_fig11", "plot_ranking", "stars"]
 
@@ -145,8 +146,8 @@ def plot_boxes(
                 data.append(v)
                 colours.append(COLOURS.get(c, "#999999"))
                 labels.append(NAMES.get(c, c))
-                sd = f"{v.std(ddof=1):.2f}" if len(v) > 1 else "-"
-                texts.append(f"{v.mean():.2f}\n({sd})" if len(v) else "n = 0")
+                text = mean_sd_text(*mean_sd(v))
+                texts.append("n = 0" if text is None else text.replace(" (", "\n("))
                 tops.append((marks or {}).get((name, g, c), ""))
                 x += 1.0
             if g:

@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from telecam.study.plots import LABELS, NAMES, plot_fig7, plot_fig11
+from telecam.study.stats import mean_sd_text
 
 __all__ = ["html_image", "html_table", "render_report", "write_analysis", "write_report"]
 
@@ -47,7 +48,7 @@ def _modes_table(modes: Mapping[str, Mapping[str, Any]], measures: Sequence[str]
         cells: list[Any] = [NAMES.get(c, c), s.get("n")]
         for m in measures:
             mean, sd = s.get(m), s.get(f"{m}_sd")
-            cells.append(None if mean is None else f"{mean:.3f} ({sd:.3f})" if sd is not None else f"{mean:.3f}")
+            cells.append(mean_sd_text(mean, sd, 3))
         rows.append(cells)
     return html_table(["mode", "trials", *[LABELS.get(m, m) + " M (SD)" for m in measures]], rows)
 
@@ -77,8 +78,7 @@ def _assist_tables(a: Mapping[str, Any]) -> str:
     t4 = a.get("table4", {})
     if t4:
         cols = [c for c in next(iter(t4.values()))]
-        rows = [[g, *[f"{v['mean']:.3f} ({v['sd']:.3f})" if v["mean"] is not None else None for v in e.values()]]
-                for g, e in t4.items()]  # fmt: skip
+        rows = [[g, *[mean_sd_text(v["mean"], v["sd"], 3) for v in e.values()]] for g, e in t4.items()]
         out.append("<h3>Table 4: camera time under Assist-Cam (per trial; per camera movement)</h3>")
         out.append(html_table(["group", *cols], rows))
     t3 = a.get("table3", {})

@@ -10,7 +10,9 @@ participant's mean of a measure in one condition (:func:`telecam.study.measures.
   ``d_z`` (mean / SD of the differences) and the post hoc power of each test at ``alpha`` and
   the participants needed for a power of 0.8 (``TTestPower``; for effects so large that its
   noncentral t returns NaN, the normal limit, ``NormalIndPower`` with ``ratio=0``);
-- :func:`group_test`: two independent groups (Welch's t-test), as for G_A against G_M.
+- :func:`group_test`: two independent groups (Welch's t-test), as for G_A against G_M;
+- :func:`mean_sd`: the mean and SD of some values (every summary's ``M (SD)``; the SD of one
+  value is undefined, ``None``), and :func:`mean_sd_text` its ``"M (SD)"`` cell.
 
 A test that the data cannot support (fewer than 2 participants, no variance) gives ``None``
 figures and a ``note`` instead of a number.
@@ -31,7 +33,7 @@ from statsmodels.stats.anova import AnovaRM
 from statsmodels.stats.multitest import multipletests
 from statsmodels.stats.power import NormalIndPower, TTestPower
 
-__all__ = ["ALPHA", "TARGET_POWER", "group_test", "paired_tests", "rm_anova"]
+__all__ = ["ALPHA", "TARGET_POWER", "group_test", "mean_sd", "mean_sd_text", "paired_tests", "rm_anova"]
 
 ALPHA = 0.05
 TARGET_POWER = 0.8
@@ -44,6 +46,38 @@ def _num(x: Any, digits: int = 7) -> float | None:
     except (TypeError, ValueError):
         return None
     return float(f"{v:.{digits}g}") if math.isfinite(v) else None
+
+
+def mean_sd(values: ArrayLike | pd.Series, digits: int | None = None) -> tuple[float | None, float | None]:
+    """The mean and the sample SD (``ddof=1``) of the finite numbers among ``values`` (other
+    entries dropped), rounded to ``digits`` decimals when given: ``(None, None)`` when there are
+    none; the SD is ``None`` (undefined, not 0) when there is one.
+
+    >>> mean_sd([1.0, 2.0, None, "x"]), mean_sd([3.0]), mean_sd([])
+    ((1.5, 0.7071067811865476), (3.0, None), (None, None))
+    >>> mean_sd(pd.Series([1.0, 2.0, 4.0]), digits=2)
+    (2.33, 1.53)
+    """
+    v = pd.to_numeric(pd.Series(values, dtype=object) if not isinstance(values, pd.Series) else values, errors="coerce")
+    v = v[np.isfinite(v.astype(float))]
+    if v.empty:
+        return None, None
+    mean, sd = float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else None
+    if digits is None:
+        return mean, sd
+    return round(mean, digits), None if sd is None else round(sd, digits)
+
+
+def mean_sd_text(mean: float | None, sd: float | None, digits: int = 2) -> str | None:
+    """A table cell ``"M (SD)"`` with ``digits`` decimals, ``"M (-)"`` when the SD is undefined,
+    ``None`` when there is no mean.
+
+    >>> mean_sd_text(*mean_sd([1.0, 2.0])), mean_sd_text(*mean_sd([1.0])), mean_sd_text(None, None)
+    ('1.50 (0.71)', '1.00 (-)', None)
+    """
+    if mean is None:
+        return None
+    return f"{mean:.{digits}f} ({'-' if sd is None else f'{sd:.{digits}f}'})"
 
 
 def rm_anova(table: pd.DataFrame) -> dict[str, Any]:
@@ -119,13 +153,13 @@ def paired_tests(
         n = len(diff)
         entry: dict[str, Any] = {"other": str(other), "n": n, "mean_reference": _num(a.mean()) if n else None}
         entry["mean_other"] = _num(b.mean()) if n else None
-        sd = float(diff.std(ddof=1)) if n > 1 else 0.0
-        if n < 2 or sd == 0.0:
+        mean_diff, sd = mean_sd(diff)
+        if mean_diff is None or sd is None or sd == 0.0:
             entry.update(t=None, p=None, dz=None, power=None, n_for_power=None)
             entry["note"] = "needs at least 2 participants with differences that vary"
         else:
             res = stats.ttest_rel(a, b)
-            dz = float(diff.mean()) / sd
+            dz = mean_diff / sd
             power, needed = _power(dz, n, alpha)
             entry.update(t=_num(res.statistic), p=_num(res.pvalue), dz=_num(dz), power=power, n_for_power=needed)
             raw.append(float(res.pvalue))
