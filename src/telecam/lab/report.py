@@ -17,17 +17,18 @@
 
 from __future__ import annotations
 
-import html
 import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from markupsafe import Markup
+
 from telecam.errors import DataError
 from telecam.lab.analysis import GROUPED_DESIGNS, analyze_study
 from telecam.lab.questionnaires import CONTROL, LIKERT_MAX, LIKERT_MIN, SCALE_TITLES, TLX
 from telecam.study.plots import NAMES, plot_boxes, plot_fig7, plot_fig11, plot_ranking, stars
-from telecam.study.report import html_image, html_table, render_report
+from telecam.study.report import html_fragment, html_image, html_table, render_report
 from telecam.study.stats import mean_sd_text
 
 if TYPE_CHECKING:
@@ -38,6 +39,12 @@ __all__ = ["analyze_study", "prepare_out", "write_study_report"]
 _TITLE = "telecam study with people"
 _LIKERT_YLIM = (LIKERT_MIN - 0.3, LIKERT_MAX + 0.3)
 _TLX_ALPHA = "NASA-TLX (its six subscales as one scale)"
+_QUESTIONNAIRE_NOTE = (
+    "<h2>Questionnaires (Figs. 6, 9, 10)</h2><p class='note'>Scores are the means of a scale's items, 1..7, "
+    "reverse items reversed; TLX: higher = more load, control experience: higher = better. Stars follow "
+    "<code>p_used</code>: Bonferroni-corrected p, except goal understanding in Study 1 (uncorrected, as the "
+    "paper).</p>"
+)
 _TIMES = {"pick_time": "Pick time (s)", "place_time": "Place time (s)", "task_time": "Total time (s)"}
 
 
@@ -111,22 +118,19 @@ def _figures(result: Mapping[str, Any], out: Path, trials: pd.DataFrame | None) 
     return files
 
 
-def _progress_html(result: Mapping[str, Any]) -> str:
+def _progress_html(result: Mapping[str, Any]) -> Markup:
     rows = [[p["participant"], " > ".join(NAMES.get(c, c) for c in p["order"]), f"{p['progress']} / {p['steps']}",
              p["finished"], p["next"], p["trials"], p["answered_steps"]] for p in result["progress"]]  # fmt: skip
-    head = f"<h2>Participants</h2><p>{result['finished']} of {len(rows)} finished.</p>"
     header = ["participant", "order", "steps done", "finished", "next step", "trials", "steps answered"]
-    table = html_table(header, rows)
-    return head + table + f"<p class='note'>{html.escape(result['rule'])}</p>"
+    return html_fragment(
+        "<h2>Participants</h2><p>{{ finished }} of {{ n }} finished.</p>{{ table }}<p class='note'>{{ rule }}</p>",
+        finished=result["finished"], n=len(rows), table=html_table(header, rows), rule=result["rule"],
+    )  # fmt: skip
 
 
-def _questionnaire_html(result: Mapping[str, Any], figures: list[Path]) -> str:
+def _questionnaire_html(result: Mapping[str, Any], figures: list[Path]) -> Markup:
     q, conds = result["questionnaires"], result["conditions"]
-    out = ["<h2>Questionnaires (Figs. 6, 9, 10)</h2><p class='note'>Scores are the means of a scale's items, 1..7, "
-           "reverse items "
-           "reversed; TLX: higher = more load, control experience: higher = better. Stars follow "
-           "<code>p_used</code>: Bonferroni-corrected p, except goal understanding in Study 1 (uncorrected, as the "
-           "paper).</p>"]  # fmt: skip
+    out = [Markup(_QUESTIONNAIRE_NOTE)]
     rows: list[list[Any]] = []
     for e in q["scales"].values():
         blocks = {"All": e["summary"], **{g: v["summary"] for g, v in e.get("groups", {}).items()}}
@@ -138,7 +142,7 @@ def _questionnaire_html(result: Mapping[str, Any], figures: list[Path]) -> str:
     anova = [[e["title"], a.get("F"), a.get("df_num"), a.get("df_den"), a.get("p"), a.get("eta_p2"), a.get("note")]
              for e in q["scales"].values() if (a := e.get("anova"))]  # fmt: skip
     if anova:
-        out.append("<h3>One-way repeated-measures ANOVA</h3>")
+        out.append(Markup("<h3>One-way repeated-measures ANOVA</h3>"))
         out.append(html_table(["scale", "F", "df", "df error", "p", "partial eta^2", "note"], anova))
     pairs = []
     for e in q["scales"].values():
@@ -147,25 +151,28 @@ def _questionnaire_html(result: Mapping[str, Any], figures: list[Path]) -> str:
             for name, r in tests.items():
                 cells = [r.get(k) for k in ("n", "mean_reference", "mean_other", "t", "p", "p_bonferroni")]
                 pairs.append([e["title"], group, name, *cells, e["p_used"], r.get("dz"), r.get("power")])
-    out.append("<h3>Paired t-tests</h3>")
+    out.append(Markup("<h3>Paired t-tests</h3>"))
     out.append(html_table(["scale", "group", "comparison", "n", "M ref", "M other", "t", "p", "p Bonferroni",
                            "p used", "d_z", "power"], pairs))  # fmt: skip
     alpha = [[SCALE_TITLES.get(k, _TLX_ALPHA), v["items"], v["responses"], v["alpha"]] for k, v in q["alpha"].items()]
-    out.append("<h3>Cronbach's alpha (all participant x condition responses)</h3>")
+    out.append(Markup("<h3>Cronbach's alpha (all participant x condition responses)</h3>"))
     out.append(html_table(["scale", "items", "responses", "alpha"], alpha))
     out.extend(html_image(p) for p in figures if p.stem.startswith(("fig6", "fig9", "fig10")))
-    return "".join(out)
+    return Markup("").join(out)
 
 
-def _ranking_html(ranking: Mapping[str, Any], figures: list[Path]) -> str:
+def _ranking_html(ranking: Mapping[str, Any], figures: list[Path]) -> Markup:
     k = max((len(v) for v in ranking["counts"].values()), default=0)
     rows = [[NAMES.get(c, c), *v, ranking["mean_rank"][c]] for c, v in ranking["counts"].items()]
     table = html_table(["condition", *[f"rank {r}" for r in range(1, k + 1)], "mean rank"], rows)
-    images = "".join(html_image(p) for p in figures if p.stem == "fig8")
-    return f"<h2>Preference ranking (Fig. 8)</h2><p>{ranking['n']} participants ranked.</p>{table}{images}"
+    images = Markup("").join(html_image(p) for p in figures if p.stem == "fig8")
+    return html_fragment(
+        "<h2>Preference ranking (Fig. 8)</h2><p>{{ n }} participants ranked.</p>{{ table }}{{ images }}",
+        n=ranking["n"], table=table, images=images,
+    )  # fmt: skip
 
 
-def _demographics_html(demo: Mapping[str, Any]) -> str:
+def _demographics_html(demo: Mapping[str, Any]) -> Markup:
     rows: list[list[Any]] = []
     for key, v in demo.items():
         if key == "n":
@@ -175,7 +182,10 @@ def _demographics_html(demo: Mapping[str, Any]) -> str:
             rows.append([key, f"M {v['mean']}, SD {sd}, range {v['min']}-{v['max']} (n = {v['n']})"])
         else:
             rows.append([key, ", ".join(f"{c}: {n}" for c, n in v.items())])
-    return f"<h2>Demographics</h2><p>{demo['n']} participants answered.</p>" + html_table(["field", "answers"], rows)
+    return html_fragment(
+        "<h2>Demographics</h2><p>{{ n }} participants answered.</p>{{ table }}",
+        n=demo["n"], table=html_table(["field", "answers"], rows),
+    )  # fmt: skip
 
 
 def write_study_report(
