@@ -10,7 +10,7 @@ from telecam.lab.web.requests import MAX_TEXT
 
 def states(design: str, participant: str = "P01", **kw: object) -> list[dict]:
     plan = make_plan(design, participant, **kw)  # type: ignore[arg-type]
-    return [state_message(plan, i, mask=design == "study1") for i in range(len(plan.steps))]
+    return [state_message(plan, i, mask=design == "study1").dump() for i in range(len(plan.steps))]
 
 
 def test_study2_asks_no_goal_understanding_and_ranks_nothing() -> None:

@@ -32,6 +32,7 @@ from telecam.geometry.spherical import Viewpoint
 from telecam.lab.plan import Step, StudyPlan, make_plan
 from telecam.lab.store import StudyStore
 from telecam.lab.web.config import StudyConfig, check_station
+from telecam.lab.web.messages import ShownMeasures, StudyHello, StudyState, TrialDone
 from telecam.lab.web.pages import state_message
 from telecam.lab.web.requests import Submit
 from telecam.lab.web.trial import SETUP_KINDS, StudyTrial, TrialSetup, study_trial
@@ -53,7 +54,7 @@ Record = Callable[[ControlSequence, Outbox | None], None]
 class StepConflict(TelecamError):
     """The page acted on a step that is not the participant's current one (``state``: where they are)."""
 
-    def __init__(self, message: str, state: dict[str, Any]) -> None:
+    def __init__(self, message: str, state: StudyState) -> None:
         super().__init__(message)
         self.state = state
 
@@ -109,14 +110,14 @@ class StudyDesk:
         self.store.close()
 
     # -- plans and states -----------------------------------------------------------------------------
-    def begin(self, participant: str) -> dict[str, Any]:
+    def begin(self, participant: str) -> StudyState:
         """Start ``participant``'s plan (:func:`plan_for`), or resume the stored one; their state."""
         plan = plan_for(self.study, participant)
         with self._lock:
             self.store.begin(plan)
             return self.state(participant)
 
-    def state(self, participant: str) -> dict[str, Any]:
+    def state(self, participant: str) -> StudyState:
         """Where ``participant`` is (see :func:`~telecam.lab.web.pages.state_message`)."""
         with self._lock:
             plan, index = self.store.plan(participant), self.store.progress(participant)
@@ -141,7 +142,7 @@ class StudyDesk:
         return plan, plan.step(step)
 
     # -- the page's steps ---------------------------------------------------------------------------------
-    def submit(self, request: Submit) -> dict[str, Any]:
+    def submit(self, request: Submit) -> StudyState:
         """Finish the current step from the page (answers validated and stored first); the new state.
         A trial cannot be finished from the page, nor the final ``done`` step."""
         p = request.participant
@@ -194,8 +195,8 @@ class StudyDesk:
         session = handle.session
         s = study_trial(session).setup
         task = s.spec.task
-        study = {"participant": s.participant, "step": s.step, "kind": s.kind, "mode": s.mode, "task": task}
-        return {"study": study, "task": task, "mode": s.mode, "alternatives": session.alternatives}
+        study = StudyHello(participant=s.participant, step=s.step, kind=s.kind, mode=s.mode, task=task)
+        return {"study": study.dump(), "task": task, "mode": s.mode, "alternatives": session.alternatives}
 
     def _new_handle(self, setup: TrialSetup, sid: str) -> SessionHandle:
         """A new session (id ``sid``) that starts with ``setup``; seeded by the participant's number."""
@@ -224,10 +225,5 @@ class StudyDesk:
             outbox.post(Error(message=f"trial not stored: {e}").dump(), None)
             return
         log.info("study: %s finished trial step %d (%s, %s)", p, setup.step, setup.mode, setup.spec.task)
-        outbox.post({"type": "study", "completed": setup.step, "measures": _shown(measures), **state}, None)
-
-
-def _shown(measures: dict[str, Any]) -> dict[str, Any]:
-    """The trial's measures the page may show (JSON-ready)."""
-    keys = ("success", "iou", "task_time", "camera_time", "manipulation_time", "r_auto", "mpai")
-    return {k: measures.get(k) for k in keys}
+        shown = ShownMeasures(**{k: measures.get(k) for k in ShownMeasures.model_fields})
+        outbox.post(TrialDone.of(setup.step, shown, state).dump(), None)

@@ -14,6 +14,20 @@ from typing import Any
 from telecam.camera.settings import MODE_NAMES as NAMES
 from telecam.lab.plan import Step, StudyPlan
 from telecam.lab.questionnaires import DEMOGRAPHICS, LIKERT_MAX, LIKERT_MIN, condition_questionnaires
+from telecam.lab.web.messages import (
+    Choice,
+    DemographicsPage,
+    FieldView,
+    ItemView,
+    NoPage,
+    Page,
+    QuestionnairePage,
+    QuestionnaireView,
+    RankingPage,
+    StepView,
+    StudyState,
+    TrialPage,
+)
 from telecam.lab.web.requests import MAX_TEXT
 from telecam.study.design import masks_flights
 
@@ -60,31 +74,31 @@ def _condition_place(plan: StudyPlan, step: Step) -> dict[str, Any]:
     return {"condition_number": plan.order.index(step.condition) + 1, "trials_in_condition": len(trials)}
 
 
-def _page(plan: StudyPlan, step: Step, mask: bool) -> dict[str, Any]:
+def _page(plan: StudyPlan, step: Step, mask: bool) -> Page:
     """The kind-specific part of the step's page."""
     if step.kind == "questionnaire":
         (q,) = [q for q in condition_questionnaires(plan.design, str(step.condition)) if q.key == step.questionnaire]
-        items = [{"key": i.key, "text": i.text, "low": i.low, "high": i.high} for i in q.items]
-        return {"questionnaire": {"key": q.key, "title": q.title, "items": items, "min": LIKERT_MIN,
-                                  "max": LIKERT_MAX}}  # fmt: skip
+        items = [ItemView(key=i.key, text=i.text, low=i.low, high=i.high) for i in q.items]
+        view = QuestionnaireView(key=q.key, title=q.title, items=items, min=LIKERT_MIN, max=LIKERT_MAX)
+        return QuestionnairePage(questionnaire=view)
     if step.kind == "demographics":
-        fields = [{"key": f.key, "text": f.text, "kind": f.kind, "choices": list(f.choices), "lo": f.lo, "hi": f.hi,
-                   "required": f.required, "max_length": MAX_TEXT if f.kind == "text" else None}
+        fields = [FieldView(key=f.key, text=f.text, kind=f.kind, choices=list(f.choices), lo=f.lo, hi=f.hi,
+                            required=f.required, max_length=MAX_TEXT if f.kind == "text" else None)
                   for f in DEMOGRAPHICS]  # fmt: skip
-        return {"fields": fields}
+        return DemographicsPage(fields=fields)
     if step.kind == "ranking":
-        return {"choices": [{"key": c, "name": _name(c)} for c in plan.order]}
+        return RankingPage(choices=[Choice(key=c, name=NAMES.get(c, c)) for c in plan.order])
     if step.kind in ("tutorial", "trial") and step.condition is not None:
         masked = masks_flights(step.condition, mask)
         keys = [*GRIPPER_KEYS, *MODE_KEYS.get(step.condition, ())]
         if step.kind == "tutorial":
             keys.append(("start the practice again", "Enter"))
-        return {"keys": [list(k) for k in keys], "note": MASK_NOTE if masked else None,
-                "task_text": TASK_TEXT.get(str(step.task), "")}  # fmt: skip
-    return {}
+        return TrialPage(keys=[list(k) for k in keys], note=MASK_NOTE if masked else None,
+                         task_text=TASK_TEXT.get(str(step.task), ""))  # fmt: skip
+    return NoPage()
 
 
-def state_message(plan: StudyPlan, index: int, *, mask: bool) -> dict[str, Any]:
+def state_message(plan: StudyPlan, index: int, *, mask: bool) -> StudyState:
     """The ``study`` state of ``plan``'s participant at step ``index`` (its progress): ``participant``,
     ``design``, ``order`` (and ``names`` of the conditions), ``index``, ``total`` steps,
     ``trials_per_condition``, ``finished``, the ``step`` (:meth:`Step.to_dict` plus the condition's ``name``, its
@@ -93,22 +107,21 @@ def state_message(plan: StudyPlan, index: int, *, mask: bool) -> dict[str, Any]:
 
     >>> from telecam.lab.plan import make_plan
     >>> m = state_message(make_plan("study2", "P1"), 1, mask=False)
-    >>> m["step"]["kind"], m["step"]["name"], m["step"]["condition_number"], m["total"]
+    >>> m.step.kind, m.step.name, m.step.condition_number, m.total
     ('tutorial', 'Assist-Cam', 1, 18)
     """
     index = min(index, plan.done_index)
     step = plan.step(index)
-    described = {**step.to_dict(), "name": _name(step.condition), **_condition_place(plan, step)}
-    return {
-        "type": "study",
-        "participant": plan.participant,
-        "design": plan.design,
-        "order": list(plan.order),
-        "names": {c: _name(c) for c in plan.order},
-        "index": index,
-        "total": len(plan.steps),
-        "trials_per_condition": len(plan.trials) // len(plan.order),
-        "finished": index >= plan.done_index,
-        "step": described,
-        "page": _page(plan, step, mask),
-    }
+    described = StepView(**step.to_dict(), name=_name(step.condition), **_condition_place(plan, step))
+    return StudyState(
+        participant=plan.participant,
+        design=plan.design,
+        order=list(plan.order),
+        names={c: NAMES.get(c, c) for c in plan.order},
+        index=index,
+        total=len(plan.steps),
+        trials_per_condition=len(plan.trials) // len(plan.order),
+        finished=index >= plan.done_index,
+        step=described,
+        page=_page(plan, step, mask),
+    )

@@ -53,7 +53,7 @@ CLOSE_STEP_GONE = 4410
 
 def _refusal(e: TelecamError) -> JSONResponse:
     if isinstance(e, StepConflict):
-        return JSONResponse({"error": str(e), "state": e.state}, status_code=409)
+        return JSONResponse({"error": str(e), "state": e.state.dump()}, status_code=409)
     body: dict[str, Any] = {"error": str(e)}
     if isinstance(e, DataError) and e.field:
         body["field"] = e.field
@@ -112,14 +112,14 @@ def add_study_routes(app: FastAPI, station: Station, desk: StudyDesk) -> None:
     async def begin(request: Request) -> JSONResponse:
         try:
             req = parse_begin(await _body(request))
-            return JSONResponse(await asyncio.to_thread(desk.begin, req.participant))
+            return JSONResponse((await asyncio.to_thread(desk.begin, req.participant)).dump())
         except TelecamError as e:
             return _refusal(e)
 
     @app.get("/study/api/state")
     async def state(participant: str | None = None) -> JSONResponse:
         try:
-            return JSONResponse(await asyncio.to_thread(desk.state, parse_participant_id(participant)))
+            return JSONResponse((await asyncio.to_thread(desk.state, parse_participant_id(participant))).dump())
         except TelecamError as e:
             return _refusal(e)
 
@@ -130,7 +130,7 @@ def add_study_routes(app: FastAPI, station: Station, desk: StudyDesk) -> None:
     @app.post("/study/api/submit")
     async def submit(request: Request) -> JSONResponse:
         try:
-            return JSONResponse(await asyncio.to_thread(desk.submit, parse_submit(await _body(request))))
+            return JSONResponse((await asyncio.to_thread(desk.submit, parse_submit(await _body(request)))).dump())
         except TelecamError as e:
             return _refusal(e)
 
