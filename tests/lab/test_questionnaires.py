@@ -14,14 +14,12 @@ from telecam.lab.questionnaires import (
     as_int,
     condition_questionnaire,
     condition_questionnaires,
-    cronbach_alpha,
     questionnaire,
-    scale_scores,
-    score_item,
     validate_answers,
     validate_demographics,
     validate_ranking,
 )
+from telecam.lab.scoring import cronbach_alpha, scale_scores, score_item
 
 # Table 2 of the paper: the statements marked "–" (reverse-scored), and the number of items per scale.
 TABLE2_NEGATIVE = {

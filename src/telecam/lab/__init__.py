@@ -4,8 +4,9 @@ See ``docs/lab.md``. The parts, one concept each:
 
 - :mod:`telecam.lab.forms` (items, questionnaires, survey fields) and
   :mod:`telecam.lab.questionnaires`: NASA-TLX and the perceived-control statements of the paper's
-  Table 2 (seven-point items), the demographic survey, the preference ranking; validation,
-  reverse scoring, scale scores, Cronbach's alpha;
+  Table 2 (seven-point items), the demographic survey, the preference ranking, and the
+  validation of the answers; :mod:`telecam.lab.scoring`: reverse scoring, scale scores,
+  Cronbach's alpha;
 - :mod:`telecam.lab.plan`: one participant's protocol as a list of steps (tutorials, trials,
   questionnaires, breaks, demographics, ranking) in the counterbalanced order of
   :mod:`telecam.study.design`;
@@ -39,14 +40,12 @@ _EXPORTS = {
         "Item",
         "Questionnaire",
         "condition_questionnaires",
-        "cronbach_alpha",
         "questionnaire",
-        "scale_scores",
-        "score_item",
         "validate_answers",
         "validate_demographics",
         "validate_ranking",
     ),
+    "scoring": ("cronbach_alpha", "scale_scores", "score_item"),
     "analysis": ("INCLUSION_RULE", "analyze_study"),
     "report": ("write_study_report",),
     "store": ("StudyStore",),

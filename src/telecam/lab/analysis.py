@@ -41,10 +41,8 @@ from telecam.lab.questionnaires import (
     Item,
     condition_questionnaire,
     condition_questionnaires,
-    cronbach_alpha,
-    scale_scores,
-    score_item,
 )
+from telecam.lab.scoring import cronbach_alpha, scale_scores, score_item
 from telecam.lab.store import StudyStore
 from telecam.study.analysis import analyze, reference_condition
 from telecam.study.measures import condition_summary, participant_means
@@ -109,7 +107,7 @@ def _alpha_items(scale: str) -> tuple[str, tuple[Item, ...]]:
 def scored_items(answers: pd.DataFrame, scale: str) -> pd.DataFrame:
     """Rows (participant, condition) x the scored items of ``scale`` (reverse items reversed): a
     control scale, or ``"tlx"`` (its six subscales as the items of one workload scale); the input
-    of :func:`~telecam.lab.questionnaires.cronbach_alpha`."""
+    of :func:`~telecam.lab.scoring.cronbach_alpha`."""
     key, chosen = _alpha_items(scale)
     items = {i.key: i for i in chosen}
     part = answers[(answers["questionnaire"] == key) & answers["item"].isin(list(items))].copy()

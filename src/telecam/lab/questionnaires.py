@@ -1,4 +1,4 @@
-"""The questionnaires of the paper's studies (Sec. 4.1, Table 2), their validation and scoring.
+"""The questionnaires of the paper's studies (Sec. 4.1, Table 2) and the validation of their answers.
 
 - :data:`TLX`: NASA-TLX, six subscales, one item each, on the paper's seven-point scale ("All
   questions in these subjective questionnaires were evaluated with a seven-point Likert
@@ -12,8 +12,8 @@
 - :data:`DEMOGRAPHICS`: the demographic survey after the last condition; only the age is required.
 - The preference ranking (Study 1): a permutation of the conditions, best first.
 
-Answers are integers 1..7 (:data:`LIKERT_MIN`, :data:`LIKERT_MAX`); a scale's score is the mean of
-its scored items.
+Answers are integers 1..7 (:data:`LIKERT_MIN`, :data:`LIKERT_MAX`); their scores (a scale's is
+the mean of its scored items) and reliability are :mod:`telecam.lab.scoring`'s.
 """
 
 from __future__ import annotations
@@ -21,15 +21,11 @@ from __future__ import annotations
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from telecam.errors import DataError, UnknownChoiceError
 from telecam.lab.forms import LIKERT_MAX, LIKERT_MIN, TEXT_MAX_CHARS, Field, Item, Questionnaire
-
-if TYPE_CHECKING:  # pandas only for the type of cronbach_alpha's argument
-    import pandas as pd
 
 __all__ = [
     "CONTROL",
@@ -45,10 +41,8 @@ __all__ = [
     "as_int",
     "condition_questionnaire",
     "condition_questionnaires",
-    "cronbach_alpha",
+    "likert_answer",
     "questionnaire",
-    "scale_scores",
-    "score_item",
     "validate_answers",
     "validate_demographics",
     "validate_ranking",
@@ -185,7 +179,8 @@ def as_int(value: object) -> int | None:
     return None
 
 
-def _likert(value: object, where: str, key: str) -> int:
+def likert_answer(value: object, where: str, key: str) -> int:
+    """``value`` as an answer 1..7 (an integer or its digits); a :class:`DataError` naming ``where`` and ``key``."""
     v = as_int(value)
     if v is None or not LIKERT_MIN <= v <= LIKERT_MAX:
         raise DataError(f"answer must be an integer {LIKERT_MIN}..{LIKERT_MAX}, got {value!r}", where=where, field=key)
@@ -210,7 +205,7 @@ def validate_answers(q: Questionnaire, answers: Mapping[str, object]) -> dict[st
     for item in q.items:
         if item.key not in answers or answers[item.key] is None:
             raise DataError(f"not answered (answers {LIKERT_MIN}..{LIKERT_MAX})", where=where, field=item.key)
-        out[item.key] = _likert(answers[item.key], where, item.key)
+        out[item.key] = likert_answer(answers[item.key], where, item.key)
     return out
 
 
@@ -268,49 +263,3 @@ def validate_ranking(conditions: Sequence[str], ranking: Sequence[str]) -> list[
     if sorted(ranking) != want:
         raise DataError(f"must rank each of {', '.join(want)} exactly once, got {list(ranking)}", where=where)
     return list(ranking)
-
-
-def score_item(item: Item, value: int) -> int:
-    """The score of answer ``value`` (1..7) to ``item``: ``8 - value`` for a reverse item.
-
-    >>> score_item(CONTROL.items[1], 2), score_item(CONTROL.items[0], 2)
-    (6, 2)
-    """
-    v = _likert(value, f"item {item.key}", item.key)
-    return LIKERT_MAX + LIKERT_MIN - v if item.reverse else v
-
-
-def scale_scores(q: Questionnaire, answers: Mapping[str, int]) -> dict[str, float]:
-    """Per scale of ``q`` the mean of its scored items (reverse items reversed); for TLX one per
-    subscale, the answer itself. ``answers`` must answer every item (:func:`validate_answers`).
-
-    >>> scale_scores(CONTROL, {i.key: 7 for i in CONTROL.items})["robot_contribution"]
-    4.0
-    """
-    valid = validate_answers(q, answers)
-    return {s: float(np.mean([score_item(i, valid[i.key]) for i in q.items_of(s)])) for s in q.scales}
-
-
-def cronbach_alpha(items: pd.DataFrame) -> float:
-    """Cronbach's alpha of ``items`` (rows respondents, columns the scored items of one scale):
-    ``k / (k - 1) * (1 - sum_i var_i / var_total)``, variances with ``ddof=1``, ``var_total`` the
-    variance of the respondents' sums. Rows with a missing value are left out; NaN when the sums
-    do not vary. A :class:`DataError` for fewer than 2 items or 2 complete rows.
-
-    >>> import pandas as pd
-    >>> round(cronbach_alpha(pd.DataFrame({"a": [1, 2, 3, 4], "b": [2, 2, 4, 4], "c": [1, 3, 3, 5]})), 4)
-    0.9333
-    """
-    try:
-        data = items.astype(float).dropna()
-    except (TypeError, ValueError) as e:
-        raise DataError(f"answers must be numbers ({e})", where="cronbach_alpha") from None
-    n, k = data.shape
-    if k < 2 or n < 2:
-        raise DataError(f"needs at least 2 items and 2 complete respondents, got {k} items and {n} rows",
-                        where="cronbach_alpha")  # fmt: skip
-    values = data.to_numpy(dtype=np.float64)
-    total = float(values.sum(axis=1).var(ddof=1))
-    if total == 0.0:
-        return float("nan")
-    return float(k / (k - 1) * (1.0 - values.var(axis=0, ddof=1).sum() / total))
