@@ -8,6 +8,12 @@ target while placing) and stays inside the feasible region and its radius band; 
 outside is clamped. ``close_gripper`` (a pick attempt) and ``open_gripper`` while holding (the
 release of a placement) are the *final actions*; each one finishes an attempt (see
 :mod:`telecam.sim.attempt`). Times are simulated seconds since :meth:`Workplace.reset`.
+
+The module is one concept that needs its length (about 340 lines): the one face of the
+simulation that the station, the simulated study and the environment drive, each method a
+short call into the parts that do the work (the commands, :mod:`~telecam.sim.commands`; the
+attempts, :mod:`~telecam.sim.attempt`; the measures, :mod:`~telecam.sim.measures`; the frames,
+:mod:`~telecam.sim.render`; the two arms, :mod:`telecam.sim.arms`).
 """
 
 from __future__ import annotations

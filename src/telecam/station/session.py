@@ -20,6 +20,12 @@ How the trials go (which task and mode, what a new trial may switch, the lay-out
 settings, what a record's ``meta`` adds, what follows a final action) is the session's
 :class:`~telecam.station.rules.TrialRules`: the station's :class:`~telecam.station.rules.FreePlay`
 unless given; :meth:`Session.assign` hands it others (a study's next step).
+
+The module is one concept that needs its length (about 330 lines): the session's step, what
+happens between two messages. What could be said apart already is: the held inputs and who has
+control (:mod:`~telecam.station.control`), what other threads hand in (:mod:`~telecam.station.inbox`),
+the trial's rules (:mod:`~telecam.station.rules`), the camera (:mod:`~telecam.station.camera_link`),
+the records (:mod:`~telecam.station.reports`); what remains reads in the order of one step.
 """
 
 from __future__ import annotations

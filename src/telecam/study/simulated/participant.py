@@ -16,6 +16,12 @@ seconds, the same choices a person has in the station:
    ``approach`` (above the goal, turning the gripper), ``descend``, ``align``; and when it
    believes the alignment is within its tolerances, sure enough or out of patience, it takes
    the final action (close to pick, open to place). The physics decides what happens.
+
+The module is one concept that needs its length (about 310 lines): the participant's decision,
+whose branches read against each other. Its parts live beside it: what it perceives
+(:mod:`~telecam.study.simulated.perception`), where it likes to look
+(:mod:`~telecam.study.simulated.habits`), how its hand moves (:mod:`~telecam.study.simulated.hand`),
+who it is (:mod:`~telecam.study.simulated.styles`).
 """
 
 from __future__ import annotations
