@@ -76,3 +76,13 @@ def test_a_trusted_context_is_built_unchecked_but_its_trackpad_is_still_scaled()
     assert ctx.trackpad.tolist() == [0.6, 0.8] and ctx.target is TARGET
     idle = CameraContext.trusted(0.5, Viewpoint(1.0, 0.0), TARGET, GRIPPER, False, None, False, None)
     assert not idle.has_manual_input and idle.trackpad.tolist() == [0.0, 0.0]
+
+
+def test_a_trusted_tick_keeps_what_the_controller_made() -> None:
+    v = Viewpoint(1.0, 0.0)
+    tick = CameraTick.trusted(v, v.position(TARGET), TARGET, "auto", event="planned")
+    assert (
+        tick.view is v
+        and tick.look_at is TARGET
+        and (tick.source, tick.masked, tick.event) == ("auto", False, "planned")
+    )

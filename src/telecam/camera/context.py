@@ -9,8 +9,8 @@ moves it up, which is -theta (towards the zenith).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Literal
+from dataclasses import dataclass, fields
+from typing import Literal, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -38,6 +38,7 @@ TRACKPAD_DIRECTIONS: dict[str, tuple[float, float]] = {
 """The eight trackpad directions as unit vectors ``(right, up)``."""
 
 FloatArray = NDArray[np.float64]
+_T = TypeVar("_T")
 
 
 def trackpad_vector(direction: str | ArrayLike | None) -> FloatArray:
@@ -144,19 +145,8 @@ class CameraContext:
         protocol or made by a simulated participant), built 30 or more times a second without
         re-checking them; only the trackpad is scaled to length <= 1 (``None``: no input).
         """
-        ctx = object.__new__(cls)
-        for name, value in (
-            ("time", time),
-            ("view", view),
-            ("target", target),
-            ("gripper", gripper),
-            ("gripper_stationary", gripper_stationary),
-            ("manual", _NO_INPUT if manual is None else _unit_clipped(manual)),
-            ("request", request),
-            ("state", state),
-        ):
-            object.__setattr__(ctx, name, value)
-        return ctx
+        manual = _NO_INPUT if manual is None else _unit_clipped(manual)
+        return _unchecked(cls, time, view, target, gripper, gripper_stationary, manual, request, state)
 
     @property
     def trackpad(self) -> FloatArray:
@@ -189,12 +179,36 @@ class CameraTick:
     event: str | None = None
 
     def __post_init__(self) -> None:
+        """Check a tick built by hand; the controllers' own come from :meth:`trusted`."""
         object.__setattr__(self, "position", _point(self.position, "position"))
         object.__setattr__(self, "look_at", _point(self.look_at, "look_at"))
         if self.source not in (None, "auto", "manual"):
             raise CommandError(f"camera tick: source must be 'auto', 'manual' or None, got {self.source!r}")
         if self.event is not None and self.event not in EVENTS:
             raise UnknownChoiceError("camera event", self.event, EVENTS)
+
+    @classmethod
+    def trusted(
+        cls,
+        view: Viewpoint,
+        position: FloatArray,
+        look_at: FloatArray,
+        source: Source | None,
+        masked: bool = False,
+        event: str | None = None,
+    ) -> CameraTick:
+        """A controller's tick, built every tick without re-checking what the controller made
+        (a view, positions ``(3,)`` from its context, one of its sources and :data:`EVENTS`)."""
+        return _unchecked(cls, view, position, look_at, source, masked, event)
+
+
+def _unchecked(cls: type[_T], *values: object) -> _T:
+    """An instance of the frozen dataclass ``cls`` with its fields set to ``values`` in order,
+    without ``__post_init__``'s checks (for inputs checked where they entered)."""
+    obj = object.__new__(cls)
+    for f, value in zip(fields(cls), values, strict=True):  # type: ignore[arg-type]
+        object.__setattr__(obj, f.name, value)
+    return obj
 
 
 EVENTS = (

@@ -110,7 +110,7 @@ class CameraController(ABC):
         ctx: CameraContext, view: Viewpoint, source: Source | None, *, masked: bool = False, event: str | None = None
     ) -> CameraTick:
         """A tick looking at the target from ``view``."""
-        return CameraTick(view, view.position(ctx.target), ctx.target, source, masked, event)
+        return CameraTick.trusted(view, view.position(ctx.target), ctx.target, source, masked, event)
 
 
 class ManualCamera(CameraController):
@@ -163,7 +163,7 @@ class DynamicCamera(CameraController):
         position = self._angle.position(ctx.gripper)
         moved = self._position is None or bool(np.any(np.abs(position - self._position) > 1e-12))
         self._position = position
-        return CameraTick(self._angle, position, ctx.gripper, "auto" if moved else None)
+        return CameraTick.trusted(self._angle, position, ctx.gripper, "auto" if moved else None)
 
 
 class FlightController(CameraController):
