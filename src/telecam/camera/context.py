@@ -9,8 +9,8 @@ moves it up, which is -theta (towards the zenith).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Literal
+from dataclasses import dataclass, fields
+from typing import Literal, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -38,6 +38,7 @@ TRACKPAD_DIRECTIONS: dict[str, tuple[float, float]] = {
 """The eight trackpad directions as unit vectors ``(right, up)``."""
 
 FloatArray = NDArray[np.float64]
+_T = TypeVar("_T")
 
 
 def trackpad_vector(direction: str | ArrayLike | None) -> FloatArray:
@@ -61,8 +62,17 @@ def trackpad_vector(direction: str | ArrayLike | None) -> FloatArray:
         raise CommandError(f"camera command: trackpad must be 2 numbers or a direction, got {direction!r}") from None
     if v.shape != (2,) or not np.all(np.isfinite(v)):
         raise CommandError(f"camera command: trackpad input must be 2 finite numbers, got {v.tolist()}")
+    return _unit_clipped(v).copy()
+
+
+_NO_INPUT = np.zeros(2)
+_NO_INPUT.setflags(write=False)
+
+
+def _unit_clipped(v: FloatArray) -> FloatArray:
+    """``v`` ``(2,)`` scaled to length 1 when longer (the trackpad's rule, :func:`trackpad_vector`)."""
     n = float(np.hypot(v[0], v[1]))
-    return v / n if n > 1.0 else v.copy()
+    return v / n if n > 1.0 else v
 
 
 def _point(value: ArrayLike, name: str) -> FloatArray:
@@ -99,6 +109,8 @@ class CameraContext:
     state: ManipulationState | None = None
 
     def __post_init__(self) -> None:
+        """Check and normalise a context built by hand (the boundary: tests, benchmarks, a robot's
+        backend); the driver's per-tick contexts come from :meth:`trusted` and are not re-checked."""
         if isinstance(self.time, bool) or not isinstance(self.time, int | float) or not np.isfinite(self.time):
             raise CommandError(f"camera context: time must be finite seconds, got {self.time!r}")
         if not isinstance(self.view, Viewpoint):
@@ -115,6 +127,26 @@ class CameraContext:
             object.__setattr__(self, name, bool(getattr(self, name)))
         if self.state is not None and not isinstance(self.state, ManipulationState):
             raise CommandError(f"camera context: state must be a ManipulationState, got {type(self.state).__name__}")
+
+    @classmethod
+    def trusted(
+        cls,
+        time: float,
+        view: Viewpoint,
+        target: FloatArray,
+        gripper: FloatArray,
+        gripper_stationary: bool,
+        manual: FloatArray | None,
+        request: bool,
+        state: ManipulationState | None,
+    ) -> CameraContext:
+        """A tick's context from inputs already checked where they entered (a workplace's own
+        time, view and positions ``(3,)``; the trackpad ``(right, up)`` checked by the page's
+        protocol or made by a simulated participant), built 30 or more times a second without
+        re-checking them; only the trackpad is scaled to length <= 1 (``None``: no input).
+        """
+        manual = _NO_INPUT if manual is None else _unit_clipped(manual)
+        return _unchecked(cls, time, view, target, gripper, gripper_stationary, manual, request, state)
 
     @property
     def trackpad(self) -> FloatArray:
@@ -147,12 +179,36 @@ class CameraTick:
     event: str | None = None
 
     def __post_init__(self) -> None:
+        """Check a tick built by hand; the controllers' own come from :meth:`trusted`."""
         object.__setattr__(self, "position", _point(self.position, "position"))
         object.__setattr__(self, "look_at", _point(self.look_at, "look_at"))
         if self.source not in (None, "auto", "manual"):
             raise CommandError(f"camera tick: source must be 'auto', 'manual' or None, got {self.source!r}")
         if self.event is not None and self.event not in EVENTS:
             raise UnknownChoiceError("camera event", self.event, EVENTS)
+
+    @classmethod
+    def trusted(
+        cls,
+        view: Viewpoint,
+        position: FloatArray,
+        look_at: FloatArray,
+        source: Source | None,
+        masked: bool = False,
+        event: str | None = None,
+    ) -> CameraTick:
+        """A controller's tick, built every tick without re-checking what the controller made
+        (a view, positions ``(3,)`` from its context, one of its sources and :data:`EVENTS`)."""
+        return _unchecked(cls, view, position, look_at, source, masked, event)
+
+
+def _unchecked(cls: type[_T], *values: object) -> _T:
+    """An instance of the frozen dataclass ``cls`` with its fields set to ``values`` in order,
+    without ``__post_init__``'s checks (for inputs checked where they entered)."""
+    obj = object.__new__(cls)
+    for f, value in zip(fields(cls), values, strict=True):  # type: ignore[arg-type]
+        object.__setattr__(obj, f.name, value)
+    return obj
 
 
 EVENTS = (
