@@ -214,3 +214,21 @@ def test_ablate_alone_trains_with_every_feature(data: Path, tmp_path: Path) -> N
         out = tmp_path / f"m{len(argv)}"
         assert main(["train", "--data", str(data), "--out", str(out), "--epochs", "1", "--quiet", *argv]) == 0
         assert load_checkpoint(out)[1].ablate == want
+
+
+def test_training_flags_are_made_from_train_configs_fields() -> None:
+    """A setting is written once, on ``TrainConfig``: each field with a help text is a flag of
+    ``train`` and ``cv`` and comes back into the config."""
+    from telecam.cli import build_parser
+    from telecam.cli.fields import flag_fields
+    from telecam.cli.options import train_config
+    from telecam.training.config import TrainConfig
+
+    names = {f.name for f in flag_fields(TrainConfig)}
+    assert {"epochs", "along", "refit", "validation", "seed"} <= names
+    for command in (["train", "--out", "x"], ["cv", "--data", "d.jsonl"]):
+        args = build_parser().parse_args([*command, "--epochs", "3", "--along", "2", "--refit", "--lr", "0.01"])
+        tcfg = train_config(args)
+        assert (tcfg.epochs, tcfg.along, tcfg.refit, tcfg.lr) == (3, 2, True, 0.01)
+        defaults = train_config(build_parser().parse_args(command))
+        assert all(getattr(defaults, n) == getattr(TrainConfig(), n) for n in names)

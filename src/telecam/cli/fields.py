@@ -4,7 +4,8 @@ A field becomes a flag when its ``metadata`` has a ``help`` (``{default}`` in it
 ``None``: a flag with no text);
 ``metavar``, ``choices`` and ``flag`` (the flag's name; by default ``--`` and the field's name
 with dashes) may be given there too. The field's type decides the rest: a ``bool`` that is true
-by default is a ``--no-...`` switch, one false by default a ``--...`` switch; ``int``,
+by default is a ``--no-...`` switch, one false by default a ``--...`` switch (with
+``negatable``, both ``--name`` and ``--no-name``); ``int``,
 ``float``, ``str`` and ``Path`` take one value (``None`` allowed where the type says so); a
 ``tuple[str, ...]`` takes a comma-separated list. :func:`config_kwargs` reads the values back.
 
@@ -78,6 +79,10 @@ def add_config_flags(
         default = None if f.default is dataclasses.MISSING else f.default  # a required field: None when not given
         help_ = None if meta["help"] is None else str(meta["help"]).format(default=default)  # None: no text
         kwargs: dict[str, Any] = {"dest": f.name, "help": help_}
+        if hints[f.name] is bool and meta.get("negatable"):  # --name and --no-name
+            parser.add_argument(f"--{f.name.replace('_', '-')}", action=argparse.BooleanOptionalAction,
+                                default=default, **kwargs)  # fmt: skip
+            continue
         if hints[f.name] is bool:
             flag = meta.get("flag", f"--no-{f.name.replace('_', '-')}" if default else f"--{f.name.replace('_', '-')}")
             parser.add_argument(flag, action="store_false" if default else "store_true", **kwargs)

@@ -6,11 +6,12 @@ from __future__ import annotations
 import argparse
 import os
 
+from telecam.cli.fields import add_config_flags, config_kwargs
 from telecam.errors import ConfigError
 from telecam.model.config import ModelConfig
 from telecam.model.features import ABLATIONS, DEFAULT_ABLATE, LAYOUTS
 from telecam.model.precision import DEVICES, TRAIN_PRECISIONS
-from telecam.training.config import SELECTIONS, TrainConfig
+from telecam.training.config import TrainConfig
 
 __all__ = [
     "cpu_summary", "cv_jobs", "device_name", "input_args", "model_config", "precision_arg", "precision_args",
@@ -19,39 +20,8 @@ __all__ = [
 
 
 def train_args(p: argparse.ArgumentParser) -> None:
-    d = TrainConfig()
-    p.add_argument("--epochs", type=int, default=d.epochs, help=f"most epochs (default {d.epochs})")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--batch-size", type=int, default=d.batch_size, help="sequences per step")
-    p.add_argument("--candidates", type=int, default=d.candidates, help="sampled candidates per sequence and step")
-    p.add_argument("--lr", type=float, default=d.lr)
-    p.add_argument("--weight-decay", type=float, default=d.weight_decay, help="Adam's weight decay")
-    p.add_argument(
-        "--validation",
-        type=float,
-        default=d.validation,
-        help=f"share of the training sequences held out to pick the epoch (default {d.validation}; 0: none)",
-    )
-    p.add_argument(
-        "--patience",
-        type=int,
-        default=d.patience,
-        help=f"stop after this many epochs without a better held-out measure (default {d.patience}; 0: never)",
-    )
-    p.add_argument("--select", choices=SELECTIONS, default=d.select, help="held-out measure that picks the epoch")
-    p.add_argument(
-        "--along",
-        type=int,
-        default=d.along,
-        help=f"requests along each flight added to the training data (default {d.along}; 0: the recorded ones alone)",
-    )
-    p.add_argument(
-        "--refit",
-        action=argparse.BooleanOptionalAction,
-        default=d.refit,
-        help="after choosing the epoch, train again on every sequence for that long "
-        f"(default {'on' if d.refit else 'off'}: keep the chosen epoch's weights)",
-    )
+    """``TrainConfig``'s flags (from its fields), ``--precision``/``--device``, ``--fp32``, ``--quiet``."""
+    add_config_flags(p, TrainConfig)
     precision_args(p, TRAIN_PRECISIONS)
     p.add_argument("--fp32", action="store_true", help="the same as --precision fp32")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -98,9 +68,7 @@ def precision_args(p: argparse.ArgumentParser, precisions: tuple[str, ...]) -> N
 
 def train_config(args: argparse.Namespace) -> TrainConfig:
     return TrainConfig(
-        epochs=args.epochs, batch_size=args.batch_size, candidates=args.candidates, lr=args.lr,
-        lr_final=min(TrainConfig().lr_final, args.lr), weight_decay=args.weight_decay, validation=args.validation,
-        patience=args.patience, select=args.select, refit=args.refit, along=args.along, seed=args.seed,
+        **config_kwargs(TrainConfig, args), lr_final=min(TrainConfig().lr_final, args.lr),
         precision=precision_of(args), device=args.device, progress=not args.quiet,
     )  # fmt: skip
 

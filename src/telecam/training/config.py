@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from telecam.errors import ConfigError, UnknownChoiceError
@@ -40,18 +40,46 @@ class TrainConfig:
     present.
     """
 
-    epochs: int = 25
-    batch_size: int = 16
-    candidates: int = 32
-    lr: float = 1e-3
+    epochs: int = field(default=25, metadata={"help": "most epochs (default {default})"})
+    batch_size: int = field(default=16, metadata={"help": "sequences per step (default {default})"})
+    candidates: int = field(
+        default=32, metadata={"help": "sampled candidates per sequence and step (default {default})"}
+    )
+    lr: float = field(default=1e-3, metadata={"help": "Adam's learning rate at the start (default {default})"})
     lr_final: float = 1e-4
-    weight_decay: float = 0.0
-    validation: float = 0.0
-    patience: int = 5
-    select: str = "error"
-    refit: bool = False
-    seed: int = 0
-    along: int = 9
+    weight_decay: float = field(default=0.0, metadata={"help": "Adam's weight decay (default {default})"})
+    validation: float = field(
+        default=0.0,
+        metadata={"help": "share of the training sequences held out to pick the epoch (default {default}; 0: none)"},
+    )
+    patience: int = field(
+        default=5,
+        metadata={
+            "help": "stop after this many epochs without a better held-out measure (default {default}; 0: never)"
+        },
+    )
+    select: str = field(
+        default="error",
+        metadata={"help": "held-out measure that picks the epoch (default {default})", "choices": SELECTIONS},
+    )
+    refit: bool = field(
+        default=False,
+        metadata={
+            "negatable": True,
+            "help": (
+                "after choosing the epoch, train again on every sequence for that long (default off: keep the chosen "
+                "epoch's weights)"
+            ),
+        },
+    )
+    seed: int = field(default=0, metadata={"help": "seed of the training (and of cv's folds) (default {default})"})
+    along: int = field(
+        default=9,
+        metadata={
+            "help": "requests along each flight added to the training data "
+            "(default {default}; 0: the recorded ones alone)"
+        },
+    )
     precision: str = "auto"
     device: str = "auto"
     progress: bool = True
