@@ -43,14 +43,14 @@ def register(subparsers: Any) -> None:
         "ignored with --model)",
     )
     p.add_argument("--model", type=Path, default=None, help="use this checkpoint folder instead of training one")
-    p.add_argument(
-        "--demo-trials", type=int, default=12, help="manual demonstration trials per participant (default 12)"
-    )
+    p.add_argument("--demo-trials", type=int, default=None,
+                   help="manual demonstration trials per participant (default: PipelineConfig's)")  # fmt: skip
     p.add_argument(
         "--epochs", type=int, default=None, help=f"training epochs (default {TrainConfig.epochs}, telecam train's)"
     )
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: the CPU count)")
-    p.add_argument("--max-trial-s", type=float, default=180.0, help="a trial ends as failed after this (default 180)")
+    p.add_argument("--max-trial-s", type=float, default=None,
+                   help="a trial ends as failed after this many s (default: the runner's MAX_TRIAL_S)")  # fmt: skip
     p.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT})")
     p.add_argument("--no-files", action="store_true", help="write nothing, only print")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -86,12 +86,10 @@ def _study(args: argparse.Namespace) -> int:
         raise ConfigError(f"--model {args.model}: not a checkpoint folder (no config.json)")
     config = PipelineConfig(
         design,
-        demo_trials=args.demo_trials,
         train=args.train_on_participants and args.model is None,
         model=args.model,
-        **({} if args.epochs is None else {"epochs": args.epochs}),
+        **{k: v for k in ("demo_trials", "epochs", "max_trial_s") if (v := getattr(args, k)) is not None},
         workers=args.workers if args.workers is not None else max(1, os.cpu_count() or 1),
-        max_trial_s=args.max_trial_s,
         out=None if args.no_files else args.out,
     )
 
