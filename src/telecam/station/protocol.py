@@ -52,6 +52,7 @@ __all__ = [
     "Request",
     "Reset",
     "Toggle",
+    "first_error",
     "pack_frame",
     "parse_message",
     "show_value",
@@ -220,10 +221,15 @@ def _precedence(error: Any) -> tuple[int, int, int, str]:
     return (0 if rank < 2 else 1, len(loc) if rank < 2 else 0, rank, str(loc[-1]) if rank < 2 else "")
 
 
+def first_error(error: ValidationError) -> Any:
+    """The one of a pydantic ``error``'s problems that a one-line refusal names (by
+    :func:`_precedence`; the study's requests name theirs the same way)."""
+    return min(error.errors(include_url=False), key=_precedence)
+
+
 def _reason(error: ValidationError) -> str:
     """The first of ``error``'s problems in one line: where (``control.seq``, ``gripper.move[0]``) and why."""
-    errors = error.errors(include_url=False)
-    first = min(errors, key=_precedence)
+    first = first_error(error)
     loc, kind, value = first["loc"], first["type"], first["input"]
     names = [str(x) for x in loc if isinstance(x, str)]
     if kind == "unexpected_keyword_argument" or (kind == "missing" and not isinstance(loc[-1], int)):

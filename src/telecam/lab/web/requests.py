@@ -24,7 +24,7 @@ from pydantic import ConfigDict, Field, Strict, StringConstraints, TypeAdapter, 
 from pydantic.dataclasses import dataclass
 
 from telecam.lab.forms import TEXT_MAX_CHARS
-from telecam.station.protocol import ProtocolError, show_value
+from telecam.station.protocol import ProtocolError, first_error, show_value
 
 __all__ = [
     "MAX_ANSWERS",
@@ -83,21 +83,9 @@ def _name_error(what: str, value: Any) -> str:
     return f"{what}: expected a name of 1-{MAX_KEY} characters A-Z a-z 0-9 _ . -, got {show_value(value)}"
 
 
-_ORDER = {"unexpected_keyword_argument": 0, "missing": 1}
-
-
-def _precedence(error: Any) -> tuple[int, int, int, str]:
-    """Which of several problems is named: an object's unknown fields (by name), then its missing
-    ones, the outer object's before an inner one's; then the values, in the fields' order."""
-    loc = error["loc"]
-    rank = _ORDER.get(error["type"], 2)
-    return (0 if rank < 2 else 1, len(loc) if rank < 2 else 0, rank, str(loc[-1]) if rank < 2 else "")
-
-
 def _reason(kind: str, error: ValidationError) -> str:
     """The first of ``error``'s problems in one line: where (``submit.answers.mental``) and why."""
-    errors = error.errors(include_url=False)
-    first = min(errors, key=_precedence)
+    first = first_error(error)
     loc, why, value = first["loc"], first["type"], first["input"]
     name = str(loc[0]) if loc else ""
     if why == "missing":
