@@ -268,3 +268,14 @@ def test_report_errors_are_one_line(study1: tuple[Path, dict[str, Any]], tmp_pat
     for args, message in cases:
         code, _, err = _cli(["report", *args])
         assert code == 2 and message in err and err.count("\n") == 1, (args, err)
+
+
+def test_report_of_one_participant_says_what_is_undefined(tmp_path: Path) -> None:
+    """One participant: no SD (not 0.00), the alpha undefined where it is, "1 participant"."""
+    db = tmp_path / "station.db"
+    with StudyStore(db) as store:
+        walk(store, make_plan("study1", "P1", trials=1), _trial, _answers)
+    code, out, _ = _cli(["report", "--db", str(db)])
+    assert code == 0 and "study1: 1 participant, 1 finished," in out
+    assert "(0.00)" not in out and " (-)" in out
+    assert "None" not in out

@@ -54,8 +54,9 @@ def _report(args: argparse.Namespace) -> int:
 
 def _print(result: dict[str, Any]) -> None:
     conds = result["conditions"]
-    print(f"{result['design']}: {len(result['progress'])} participants, {result['finished']} finished, "
-          f"{result['trials']} trials")  # fmt: skip
+    n = len(result["progress"])
+    print(f"{result['design']}: {n} participant{'' if n == 1 else 's'}, {result['finished']} finished, "
+          f"{result['trials']} trial{'' if result['trials'] == 1 else 's'}")  # fmt: skip
     for p in result["progress"]:
         if not p["finished"]:
             print(f"  {p['participant']}: {p['progress']}/{p['steps']} steps, next {p['next']}")
@@ -65,14 +66,16 @@ def _print(result: dict[str, Any]) -> None:
         cells = []
         for c in conds:
             s = entry["summary"][c]
-            cells.append("-" if s["mean"] is None else f"{s['mean']:.2f} ({s['sd'] or 0:.2f})")
+            sd = "-" if s["sd"] is None else f"{s['sd']:.2f}"  # an SD of one value is undefined
+            cells.append("-" if s["mean"] is None else f"{s['mean']:.2f} ({sd})")
         tests = ", ".join(
             f"{r['other']} {'-' if r.get(entry['p_used']) is None else format(r[entry['p_used']], '.3g')}"
             for r in entry["pairs"].values()
         )
         print(f"{entry['title']:<20} " + " ".join(f"{c:>14}" for c in cells) + f"   {tests}")
     for scale, a in result["questionnaires"]["alpha"].items():
-        print(f"Cronbach's alpha {scale}: {a['alpha']} ({a['items']} items, {a['responses']} responses)")
+        value = "- (undefined: too few responses, or no variance)" if a["alpha"] is None else f"{a['alpha']:.3f}"
+        print(f"Cronbach's alpha {scale}: {value} ({a['items']} items, {a['responses']} responses)")
     ranking = result.get("ranking")
     if ranking and ranking["n"]:
         print("ranked first: " + ", ".join(f"{c} {n}" for c, n in ranking["first"].items()))
