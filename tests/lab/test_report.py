@@ -279,3 +279,6 @@ def test_report_of_one_participant_says_what_is_undefined(tmp_path: Path) -> Non
     assert code == 0 and "study1: 1 participant, 1 finished," in out
     assert "(0.00)" not in out and " (-)" in out
     assert "None" not in out
+    assert main(["report", "--db", str(db), "--out", str(tmp_path / "r")]) == 0
+    html = (tmp_path / "r" / "report.html").read_text()
+    assert "<p class='note'>study1, 1 participant, 4 trials, tested against auto</p>" in html and "&#34;" not in html

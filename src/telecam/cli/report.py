@@ -82,4 +82,4 @@ def _print(result: dict[str, Any]) -> None:
     for mode, s in result["modes"].items():
         rate = "-" if s.get("success_rate") is None else f"{s['success_rate']:.1f}%"
         time = "-" if s.get("task_time") is None else f"{s['task_time']:.1f} s"
-        print(f"{mode:<8} {s['n']:>4} trials, success {rate}, task time {time}")
+        print(f"{mode:<8} {s['n']:>4} trial{'' if s['n'] == 1 else 's'}, success {rate}, task time {time}")

@@ -16,7 +16,7 @@ from markupsafe import Markup
 from telecam.study.plots import LABELS, NAMES, plot_fig7, plot_fig11
 from telecam.study.stats import mean_sd_text
 
-__all__ = ["html_fragment", "html_image", "html_table", "render_report", "write_analysis", "write_report"]
+__all__ = ["facts_line", "html_fragment", "html_image", "html_table", "render_report", "write_analysis", "write_report"]
 
 
 def _fmt(v: Any, digits: int = 3) -> str:
@@ -123,6 +123,23 @@ def _assist_tables(a: Mapping[str, Any]) -> Markup:
     )  # fmt: skip
 
 
+def facts_line(facts: Mapping[str, Any]) -> str:
+    """The study's facts as a line for a person (counts in words, singular where one).
+
+    >>> facts_line({"design": "study1", "participants": 1, "trials": 4, "reference": "auto"})
+    'study1, 1 participant, 4 trials, tested against auto'
+    """
+    parts = [str(facts["design"])] if "design" in facts else []
+    for key, one in (("participants", "participant"), ("trials", "trial")):
+        if key in facts:
+            parts.append(f"{facts[key]} {one if facts[key] == 1 else key}")
+    if facts.get("reference"):
+        parts.append(f"tested against {facts['reference']}")
+    if "seed" in facts:
+        parts.append(f"seed {facts['seed']}")
+    return ", ".join(parts)
+
+
 def render_report(
     result: Mapping[str, Any],
     figures: Sequence[Path],
@@ -146,7 +163,7 @@ def render_report(
         .get_template("report.html")
         .render(
             title=title,
-            facts=json.dumps(facts),
+            facts=facts_line(facts),
             sections=[Markup(s) for s in sections],
             modes=_modes_table(result["modes"], measures),
             fig7=[html_image(p) for p in figures if p.stem.startswith("fig7")],
