@@ -18,7 +18,8 @@ from telecam.camera.alternatives import distinct_views
 from telecam.data.record import ControlSequence
 from telecam.data.state import ManipulationState
 from telecam.errors import ConfigError
-from telecam.geometry.spherical import Viewpoint, directions_to_spherical
+from telecam.geometry.distance import angle_between
+from telecam.geometry.spherical import Viewpoint, directions_to_spherical, unit
 from telecam.model.api import ScoredView
 from telecam.model.predictor import ViewpointPredictor
 
@@ -80,8 +81,7 @@ class Explanation:
     @property
     def error_deg(self) -> float:
         """Degrees between the chosen view and the operator's final view."""
-        c = float(np.clip(np.dot(self.chosen_view.direction, self.final.direction), -1.0, 1.0))
-        return float(np.degrees(np.arccos(c)))
+        return float(np.degrees(angle_between(self.chosen_view.direction, self.final.direction)))
 
 
 def explain(
@@ -101,14 +101,14 @@ def explain(
     scores = np.asarray(predictor.scores(state), dtype=np.float64)
     chosen = int(np.argmax(scores))
     cands = predictor.candidates
+    order = np.argsort(-scores, kind="stable")
     ranked = [
         ScoredView(Viewpoint(float(cands.theta[i]), float(cands.phi[i]), 1.0), cands.directions[i], float(scores[i]))
-        for i in np.argsort(-scores, kind="stable")
+        for i in order
     ]
-    where = {id(v): int(i) for v, i in zip(ranked, np.argsort(-scores, kind="stable"), strict=True)}
+    where = {id(v): int(i) for v, i in zip(ranked, order, strict=True)}
     kept = distinct_views(ranked, float(np.radians(min_separation_deg)), limit=alternatives + 1)
     alts = tuple(where[id(v)] for v in kept if where[id(v)] != chosen)[:alternatives]
-    offsets = seq.camera_offsets
-    t, p, _ = directions_to_spherical(offsets / np.linalg.norm(offsets, axis=1, keepdims=True))
+    t, p, _ = directions_to_spherical(unit(seq.camera_offsets))
     path = np.stack([t, p], axis=1)
     return Explanation(seq.id, seq.task, cands.theta.copy(), cands.phi.copy(), scores, chosen, alts, path)

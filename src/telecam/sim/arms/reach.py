@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 from telecam.errors import ConfigError
 from telecam.geometry.candidates import CandidateSet
 from telecam.geometry.region import DEFAULT_REGION, FeasibleRegion
-from telecam.geometry.spherical import Viewpoint, directions_to_spherical
+from telecam.geometry.spherical import Viewpoint, directions_to_spherical, unit
 from telecam.sim.arms.model import ArmsModel, camera_pose, tcp_pose
 from telecam.sim.arms.ur import dh_frames, inverse_kinematics
 from telecam.sim.tasks import GRIPPER_START
@@ -142,7 +142,7 @@ class ReachableViews:
             raise ConfigError(f"directions must have shape (M, 3), got {d.shape}")
         if not radii or not all(r > 0 for r in radii):
             raise ConfigError(f"radii must be positive, got {radii}")
-        self.directions = d / np.linalg.norm(d, axis=1, keepdims=True)
+        self.directions = unit(d)
         self.radii = tuple(float(r) for r in radii)
         self.model = model if model is not None else ArmsModel()
         if gripper_q is None:
