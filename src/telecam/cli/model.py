@@ -124,8 +124,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     from telecam.model.checkpoint import save_checkpoint
     from telecam.model.precision import describe
     from telecam.training import distributed
-    from telecam.training.dataset import TrainingSet
-    from telecam.training.loop import train_model
+    from telecam.training.layouts import fit
     from telecam.training.plots import write_training_curves
 
     seqs = _records(args)
@@ -136,9 +135,8 @@ def cmd_train(args: argparse.Namespace) -> int:
         rank, world = distributed.rank_and_world()
         if rank == 0 and tcfg.progress:
             print(describe(tcfg.precision, device_name(tcfg.device), training=True), file=sys.stderr)
-        result = train_model(
-            TrainingSet.build(seqs, mcfg, along=tcfg.along), mcfg, replace(tcfg, progress=tcfg.progress and rank == 0)
-        )
+        result, layout = fit(seqs, mcfg, replace(tcfg, progress=tcfg.progress and rank == 0))
+        mcfg = layout.config
         agree = distributed.replicas_agree(result.network)
         if rank == 0:
             info = {"train": tcfg.to_json(), "sequences": len(seqs), "data": args.data or args.db, "version": 0,
@@ -150,7 +148,7 @@ def cmd_train(args: argparse.Namespace) -> int:
             chosen = (f"epoch {result.best_epoch} of {len(result.curve)} run, chosen on {held} held-out sequences"
                       if held else f"{len(result.curve)} epochs, no held-out split")  # fmt: skip
             print(f"trained {args.variant} on {len(seqs)} sequences ({world} process(es), {result.precision} on "
-                  f"{result.device}, {result.seconds:.1f} s; {chosen}) -> {out}")  # fmt: skip
+                  f"{result.device}, {result.seconds:.1f} s; {chosen}; {layout.summary()}) -> {out}")  # fmt: skip
     finally:
         distributed.finish_distributed()
     return 0
@@ -213,7 +211,9 @@ def cmd_cv(args: argparse.Namespace) -> int:
         return 0
     print(_table_with_ceiling(result, seqs))
     epochs = ", ".join(f"{k} {v['best_epoch_mean']:.1f}" for k, v in result.items())
-    print(f"({args.folds} folds in {seconds:.1f} s; mean epoch kept: {epochs})")
+    world = ", ".join(f"{k} {v['world_folds']}/{args.folds}" for k, v in result.items())
+    layouts = f"; world features chosen in: {world}" if tcfg.choose_layout else ""
+    print(f"({args.folds} folds in {seconds:.1f} s; mean epoch kept: {epochs}{layouts})")
     return 0
 
 

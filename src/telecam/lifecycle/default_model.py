@@ -110,7 +110,10 @@ def ensure_default_model(
     if _ready(target, full):
         return target
     r = {**DEFAULT_RECIPE, **(recipe or {})}
-    tcfg = TrainConfig(seed=int(str(r["seed"])), progress=False, **_train_overrides(extra_train_args))
+    # the default model's operator is the project's own `steady` style, whose layout is known (no
+    # world features, docs/model.md): no choice to make, and a first start 2.7 times shorter
+    overrides = {"choose_layout": False, **_train_overrides(extra_train_args)}
+    tcfg = TrainConfig(seed=int(str(r["seed"])), progress=False, **overrides)
     device = str(resolve_device(tcfg.device))
     say(f"making the default model in {target} (once; {describe(tcfg.precision, device, training=True)}):")
     say(f"  {reproduce_command(target, recipe)}{' ' + shlex.join(extra_train_args) if extra_train_args else ''}")

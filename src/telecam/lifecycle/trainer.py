@@ -136,8 +136,7 @@ def train_forever(settings: TrainerSettings, stop_file: str) -> None:
     from telecam.model.checkpoint import save_checkpoint
     from telecam.model.config import ModelConfig
     from telecam.training.config import TrainConfig
-    from telecam.training.dataset import TrainingSet
-    from telecam.training.loop import train_model
+    from telecam.training.layouts import fit
 
     torch.set_num_threads(settings.threads)
     _lower_priority(settings.nice, settings.idle)  # threads the imports started
@@ -165,8 +164,9 @@ def train_forever(settings: TrainerSettings, stop_file: str) -> None:
             _wait(stop, parent, settings.poll_s)
             continue
         start = time.perf_counter()
-        result = train_model(TrainingSet.build([*base, *records], mcfg, along=tcfg.along), mcfg, tcfg, init=network)
-        network = result.network
+        # the first round chooses the layout (where the settings ask for it); later rounds keep it
+        result, layout = fit([*base, *records], mcfg, tcfg, init=network)
+        network, mcfg = result.network, layout.config
         seconds = time.perf_counter() - start
         name = f"v{version:04d}"
         tmp = out / f".{name}.tmp"

@@ -33,6 +33,8 @@ class TrainConfig:
     stops after ``patience`` epochs without a better one (0 = never early), and with ``refit`` a
     second run trains on every sequence for the chosen number of epochs (else the chosen epoch's
     weights are kept).
+    ``choose_layout``: choose, per operator, whether the world features go in
+    (:mod:`telecam.training.layouts`: on a held-out share, before training on everything).
     ``along``: requests along each flight added to the training sequences
     (:mod:`telecam.training.augment`; 0 = the recorded requests alone, as in the paper).
     ``precision`` (:data:`~telecam.model.precision.TRAIN_PRECISIONS`): ``auto`` is bfloat16
@@ -78,6 +80,14 @@ class TrainConfig:
         metadata={
             "help": "requests along each flight added to the training data "
             "(default {default}; 0: the recorded ones alone)"
+        },
+    )
+    choose_layout: bool = field(
+        default=True,
+        metadata={
+            "negatable": True,
+            "help": "choose per operator, on a held-out share of the training sequences, whether the world "
+            "features go in (default on; telecam.training.layouts)",
         },
     )
     precision: str = "auto"

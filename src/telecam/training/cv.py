@@ -2,8 +2,9 @@
 
 Each fold's model is trained on that fold's training sequences and the requests along their
 flights (:mod:`telecam.training.augment`), with model selection on a held-out share of them
-where the training settings ask for it (:mod:`telecam.training.selection`); the test fold, its
-recorded requests alone, never takes part in training or in the choice of epoch.
+where the training settings ask for it (:mod:`telecam.training.selection`), after the input
+layout was chosen on a held-out share of them (:mod:`telecam.training.layouts`); the test fold,
+its recorded requests alone, never takes part in training or in either choice.
 """
 
 from __future__ import annotations
@@ -21,7 +22,8 @@ from telecam.model.config import VARIANTS, ModelConfig
 from telecam.training.config import ROWS, TrainConfig
 from telecam.training.dataset import TrainingSet
 from telecam.training.evaluate import evaluate_network, summarize
-from telecam.training.loop import EpochRecord, train_model
+from telecam.training.layouts import layout_name, layout_options, train_chosen
+from telecam.training.loop import EpochRecord
 
 __all__ = ["ROWS", "cross_validate", "fold_indices", "row_config"]
 
@@ -55,27 +57,35 @@ class _Folds:
 
     def __init__(
         self, sequences: Sequence[ControlSequence], configs: dict[str, ModelConfig], splits: list[np.ndarray],
-        along: int,
+        tcfg: TrainConfig,
     ):  # fmt: skip
         self.configs = configs
         self.built: dict[tuple[str, tuple[str, ...]], TrainingSet] = {}  # the inputs do not depend on the variant
         for cfg in configs.values():
-            if (cfg.features, cfg.ablate) not in self.built:
-                self.built[(cfg.features, cfg.ablate)] = TrainingSet.build(sequences, cfg, along=along)
+            for option in self._options(cfg, tcfg):
+                key = (option.features, option.ablate)
+                if key not in self.built:
+                    self.built[key] = TrainingSet.build(sequences, option, along=tcfg.along)
         self.n = len(sequences)
         self.splits = splits
 
-    def run(self, k: int, row: str, tcfg: TrainConfig) -> tuple[np.ndarray, int, list[EpochRecord]]:
-        """Fold ``k``'s test errors (degrees), the epoch kept and the training curve, for ``row``."""
-        cfg = self.configs[row]
-        data = self.built[(cfg.features, cfg.ablate)]
-        test = self.splits[k]
-        train = data.from_origins(np.setdiff1d(np.arange(self.n), test))  # with the requests along their flights
-        result = train_model(train, cfg, replace(tcfg, seed=tcfg.seed + k))
-        errors = evaluate_network(result.network, cfg, data.from_origins(test, derived=False), result.precision)
-        return errors, result.best_epoch, result.curve
+    @staticmethod
+    def _options(cfg: ModelConfig, tcfg: TrainConfig) -> tuple[ModelConfig, ...]:
+        return layout_options(cfg) if tcfg.choose_layout else (cfg,)
+
+    def run(self, k: int, row: str, tcfg: TrainConfig) -> _FoldResult:
+        """Fold ``k``'s test errors (degrees), the epoch kept, the training curve and the layout, for ``row``."""
+        tcfg = replace(tcfg, seed=tcfg.seed + k)
+        train_origins = np.setdiff1d(np.arange(self.n), self.splits[k])
+        sets = [(c, self.built[(c.features, c.ablate)]) for c in self._options(self.configs[row], tcfg)]
+        result, choice = train_chosen(sets, train_origins, tcfg)  # the training part alone, and the requests along
+        cfg = choice.config
+        test = self.built[(cfg.features, cfg.ablate)].from_origins(self.splits[k], derived=False)
+        errors = evaluate_network(result.network, cfg, test, result.precision)
+        return errors, result.best_epoch, result.curve, layout_name(cfg)
 
 
+_FoldResult = tuple[np.ndarray, int, list[EpochRecord], str]
 _WORKER: tuple[_Folds, TrainConfig] | None = None
 
 
@@ -83,10 +93,10 @@ def _start_worker(sequences: list[ControlSequence], configs: dict[str, ModelConf
                   tcfg: TrainConfig, threads: int) -> None:  # fmt: skip
     global _WORKER
     torch.set_num_threads(threads)
-    _WORKER = (_Folds(sequences, configs, splits, tcfg.along), tcfg)
+    _WORKER = (_Folds(sequences, configs, splits, tcfg), tcfg)
 
 
-def _work(job: tuple[int, str]) -> tuple[np.ndarray, int, list[EpochRecord]]:
+def _work(job: tuple[int, str]) -> _FoldResult:
     if _WORKER is None:  # pragma: no cover - the pool's initializer always ran
         raise RuntimeError("cv worker used before it was started")
     return _WORKER[0].run(*job, _WORKER[1])
@@ -106,7 +116,8 @@ def cross_validate(
 ) -> dict[str, dict[str, float | int]]:
     """Per row of ``variants`` (:data:`ROWS`), the summary of the test errors pooled over the folds
     (:func:`~telecam.training.evaluate.summarize`), with ``best_epoch_mean``: the mean epoch
-    that model selection kept.
+    that model selection kept, and ``world_folds``: in how many folds the layout chosen on the
+    fold's training part (:mod:`telecam.training.layouts`) put the world features in.
 
     ``jobs`` > 1 trains that many models at once in worker processes, each with an equal share
     of this process's torch threads (on a 2-core CPU two one-thread trainings do more than one
@@ -123,9 +134,9 @@ def cross_validate(
     splits = fold_indices(len(sequences), folds, seed)
     jobs_list = [(k, v) for k in range(folds) for v in variants]
     bar = tqdm(total=len(jobs_list), desc="cv", unit="model", disable=(not progress) or None, leave=False)
-    results: list[tuple[np.ndarray, int, list[EpochRecord]]] = []
+    results: list[_FoldResult] = []
     if jobs == 1:
-        plan = _Folds(sequences, configs, splits, tcfg.along)
+        plan = _Folds(sequences, configs, splits, tcfg)
         for k, v in jobs_list:
             results.append(plan.run(k, v, tcfg))
             bar.update()
@@ -144,9 +155,15 @@ def cross_validate(
     bar.close()
     errors: dict[str, list[np.ndarray]] = {v: [] for v in variants}
     epochs: dict[str, list[int]] = {v: [] for v in variants}
-    for (_, v), (err, epoch, curve) in zip(jobs_list, results, strict=True):
+    world: dict[str, list[bool]] = {v: [] for v in variants}
+    for (_, v), (err, epoch, curve, layout) in zip(jobs_list, results, strict=True):
         errors[v].append(err)
         epochs[v].append(epoch)
+        world[v].append(layout == "world")
         if curves is not None:
             curves.setdefault(v, []).append(curve)
-    return {v: {**summarize(np.concatenate(errors[v])), "best_epoch_mean": float(np.mean(epochs[v]))} for v in variants}
+    return {
+        v: {**summarize(np.concatenate(errors[v])), "best_epoch_mean": float(np.mean(epochs[v])),
+            "world_folds": int(sum(world[v]))}
+        for v in variants
+    }  # fmt: skip

@@ -102,8 +102,7 @@ def train_on_records(records: list[ControlSequence], out: Path, *, epochs: int, 
     """Train the default model on ``records`` and save it as a checkpoint folder ``out``; facts."""
     from telecam.model.checkpoint import save_checkpoint
     from telecam.model.config import ModelConfig
-    from telecam.training.dataset import TrainingSet
-    from telecam.training.loop import train_network
+    from telecam.training.layouts import fit
 
     if not records:
         raise ConfigError("study: the demonstrations gave no records to train on")
@@ -114,12 +113,14 @@ def train_on_records(records: list[ControlSequence], out: Path, *, epochs: int, 
     torch.set_num_threads(TRAIN_THREADS)
     try:
         tcfg = TrainConfig(epochs=epochs, seed=seed, progress=False)
-        network = train_network(TrainingSet.build(records, config, along=tcfg.along), config, tcfg)
+        result, layout = fit(records, config, tcfg)
+        network, config = result.network, layout.config
     finally:
         torch.set_num_threads(threads)
     info = {"source": "telecam study: the participants' manual demonstrations", "records": len(records)}
     save_checkpoint(out, network, config, info)
-    return {**info, "epochs": epochs, "variant": config.variant, "successes": int(sum(r.success for r in records))}
+    return {**info, "epochs": epochs, "variant": config.variant, "layout": layout.name,
+            "successes": int(sum(r.success for r in records))}  # fmt: skip
 
 
 def run_study(

@@ -1,0 +1,174 @@
+"""The input layout chosen per operator, on a held-out share of their own records.
+
+Whether the ``world`` features (where the target and the candidate lie in the world, not in the
+target's frame: :mod:`telecam.model.features`) help depends on the operator. For one who
+chooses views fixed in the world (the frozen family ``anchored``, the tuning families
+``halves``, ``courier``, ``two_stage``) they are worth 30-60 points within 10 deg; for one who
+chooses in the target's and the gripper's frames they cost 1-2 deg (docs/model.md). So no fixed
+default suits every operator, and the choice is made the way the epoch is chosen
+(:mod:`telecam.training.selection`): each option is trained on all but a stratified
+:data:`CHOICE_SHARE` of the training sequences, every candidate of the held-out recorded
+requests is scored, and the option with the lower held-out mean angle error is kept; the
+chosen layout is then trained on every sequence (:func:`fit`). The test fold of a
+cross-validation never takes part (:func:`telecam.training.cv.cross_validate` calls
+:func:`choose_layout` on each fold's training part).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from telecam.data.record import ControlSequence
+from telecam.errors import UnknownChoiceError
+from telecam.model.config import ModelConfig
+from telecam.training.config import TrainConfig
+from telecam.training.dataset import TrainingSet
+from telecam.training.evaluate import evaluate_network
+from telecam.training.loop import Progress, TrainResult, train_model
+from telecam.training.selection import validation_split
+
+__all__ = [
+    "CHOICE_SHARE", "HOW", "LayoutChoice", "choose_layout", "fit", "layout_name", "layout_options", "train_chosen",
+]  # fmt: skip
+
+CHOICE_SHARE = 0.15
+"""The share of the training sequences held out to choose the layout (by sequence, stratified
+by task and success, as :func:`~telecam.training.selection.validation_split` does)."""
+
+HOW = ("given", "too few sequences to choose", "held-out error")
+"""How a layout was kept: as configured (no choice asked, or nothing to choose), by default for
+want of a held-out split, or by the held-out error."""
+
+
+def layout_name(config: ModelConfig) -> str:
+    """``"world"`` where ``config`` puts the world features in, else ``"default"``.
+
+    >>> layout_name(ModelConfig()), layout_name(ModelConfig(ablate=()))
+    ('default', 'world')
+    """
+    return "default" if config.features == "paper" or "world" in config.ablate else "world"
+
+
+def layout_options(config: ModelConfig) -> tuple[ModelConfig, ...]:
+    """The layouts a choice weighs for ``config``: itself and, where it leaves the world features
+    out, the same with them in (the paper's layout and one with them in have nothing to choose).
+
+    >>> [layout_name(c) for c in layout_options(ModelConfig())]
+    ['default', 'world']
+    >>> len(layout_options(ModelConfig(features="paper"))), len(layout_options(ModelConfig(ablate=())))
+    (1, 1)
+    """
+    if layout_name(config) == "world" or config.features == "paper":
+        return (config,)
+    return (config, replace(config, ablate=tuple(a for a in config.ablate if a != "world")))
+
+
+@dataclass(frozen=True)
+class LayoutChoice:
+    """The layout kept (``config``) and what chose it: ``how`` (:data:`HOW`), and per option its
+    name, the held-out mean angle error (degrees) and share within 10 deg (percent), over
+    ``held_out`` recorded sequences."""
+
+    config: ModelConfig
+    how: str = "given"
+    scores: tuple[tuple[str, float, float], ...] = ()
+    held_out: int = 0
+
+    def __post_init__(self) -> None:
+        if self.how not in HOW:
+            raise UnknownChoiceError("layout choice", self.how, HOW)
+
+    @property
+    def name(self) -> str:
+        return layout_name(self.config)
+
+    def info(self) -> dict[str, Any]:
+        """What a checkpoint records (``info.training.layout``)."""
+        return {
+            "chosen": self.name,
+            "how": self.how,
+            "held_out_sequences": self.held_out,
+            "options": {n: {"mean_deg": round(m, 3), "within_10": round(w, 2)} for n, m, w in self.scores},
+        }
+
+    def summary(self) -> str:
+        """One line for a person: ``layout world (held-out 13.9 deg, 72.0 % within 10; default 37.9, 4.2 %)``."""
+        if self.how != "held-out error":
+            return f"layout {self.name} ({self.how})"
+        parts = {n: f"{m:.1f} deg, {w:.1f} % within 10" for n, m, w in self.scores}
+        others = "; ".join(f"{n} {p}" for n, p in parts.items() if n != self.name)
+        return f"layout {self.name} (held-out {parts[self.name]}; {others}; {self.held_out} sequences)"
+
+
+def choose_layout(
+    sets: Sequence[tuple[ModelConfig, TrainingSet]], origins: np.ndarray, config: TrainConfig
+) -> tuple[LayoutChoice, TrainResult | None]:
+    """Choose among ``sets`` (each option's config and its inputs, built from the same sequences)
+    using the recorded sequences ``origins`` ``(K,)`` (indices into those sequences) alone; also
+    the chosen option's model trained on the rest (``None`` where nothing was chosen).
+
+    Each option trains on all but :data:`CHOICE_SHARE` of them (with the requests along their
+    flights) and is scored on the held-out recorded requests; the lower mean error wins, the first
+    option on a tie (or where nothing succeeded among the held-out ones)."""
+    first_config, first = sets[0]
+    recorded = first.from_origins(origins, derived=False)
+    if len(sets) == 1:
+        return LayoutChoice(first_config), None
+    _, held = validation_split(recorded.task.numpy(), recorded.success.numpy(), CHOICE_SHARE, config.seed + 1)
+    if not len(held):
+        return LayoutChoice(first_config, "too few sequences to choose"), None
+    held_origins = recorded.origin[torch.from_numpy(held)]
+    train_origins = np.setdiff1d(np.asarray(origins), held_origins.numpy())
+    scores, results = [], []
+    for cfg, data in sets:
+        results.append(train_model(data.from_origins(train_origins), cfg, config))
+        errors = evaluate_network(results[-1].network, cfg, data.from_origins(held_origins, derived=False))
+        mean = float(errors.mean()) if len(errors) else float("inf")
+        scores.append((layout_name(cfg), mean, 100.0 * float((errors <= 10.0).mean()) if len(errors) else 0.0))
+    best = min(range(len(sets)), key=lambda i: (scores[i][1], i))
+    return LayoutChoice(sets[best][0], "held-out error", tuple(scores), len(held)), results[best]
+
+
+def train_chosen(
+    sets: Sequence[tuple[ModelConfig, TrainingSet]],
+    origins: np.ndarray,
+    config: TrainConfig,
+    *,
+    init: nn.Module | None = None,
+    on_epoch: Progress | None = None,
+) -> tuple[TrainResult, LayoutChoice]:
+    """The layout chosen on the recorded sequences ``origins`` of ``sets`` (:func:`choose_layout`)
+    and its model: with ``config.refit``, trained again on all of them (the choice then costs no
+    data); else the one trained for the choice is kept, as an epoch chosen on a held-out split
+    is (:class:`~telecam.training.config.TrainConfig`). ``extra["layout"]`` records the choice,
+    ``seconds`` include it."""
+    start = time.perf_counter()
+    choice, chosen = choose_layout(sets, origins, config)
+    if chosen is None or config.refit:
+        data = next(d for c, d in sets if c == choice.config)
+        chosen = train_model(data.from_origins(origins), choice.config, config, init=init, on_epoch=on_epoch)
+    extra = {**chosen.extra, "layout": choice.info()}
+    return replace(chosen, extra=extra, seconds=time.perf_counter() - start), choice
+
+
+def fit(
+    sequences: Sequence[ControlSequence],
+    model_config: ModelConfig,
+    config: TrainConfig,
+    *,
+    init: nn.Module | None = None,
+    on_epoch: Progress | None = None,
+) -> tuple[TrainResult, LayoutChoice]:
+    """Train on ``sequences`` as :func:`~telecam.training.loop.train_model` does, in the layout
+    :func:`train_chosen` keeps where ``config.choose_layout`` asks for a choice. A warm start
+    (``init``, a network of ``model_config``) keeps that layout."""
+    options = layout_options(model_config) if config.choose_layout and init is None else (model_config,)
+    sets = [(cfg, TrainingSet.build(sequences, cfg, along=config.along)) for cfg in options]
+    return train_chosen(sets, np.arange(len(sequences)), config, init=init, on_epoch=on_epoch)

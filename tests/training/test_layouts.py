@@ -1,0 +1,81 @@
+"""The layout chosen per operator on a held-out share: what takes part, what is kept, what is recorded."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from telecam.errors import UnknownChoiceError
+from telecam.model.config import ModelConfig
+from telecam.operators import generate
+from telecam.training import layouts
+from telecam.training.config import TrainConfig
+from telecam.training.dataset import TrainingSet
+from telecam.training.layouts import CHOICE_SHARE, LayoutChoice, choose_layout, fit, layout_name, layout_options
+from telecam.training.loop import train_model
+
+SMALL = ModelConfig(hidden=(32, 32, 32), motion_hidden=16, motion_dim=8)
+FAST = TrainConfig(epochs=1, along=0, progress=False, precision="fp32")
+
+
+@pytest.fixture(scope="module")
+def sequences() -> list:
+    return generate(100, seed=3, style="novice")
+
+
+def test_the_options_are_the_config_and_the_same_with_the_world_features() -> None:
+    default, world = layout_options(SMALL)
+    assert "world" in default.ablate and "world" not in world.ablate
+    assert replace(world, ablate=default.ablate) == default  # nothing else differs
+    assert layout_options(world) == (world,) and layout_options(replace(SMALL, features="paper"))[0].features == "paper"
+
+
+def test_the_choice_sees_only_the_given_sequences_and_keeps_the_lower_held_out_error(
+    sequences: list, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    sets = [(c, TrainingSet.build(sequences, c, along=0)) for c in layout_options(SMALL)]
+    origins = np.flatnonzero(np.arange(100) % 5)  # a cv fold's training part: the others are its test fold
+    trained_on: list[set[int]] = []
+
+    def spy(data: TrainingSet, *args: object, **kwargs: object):  # type: ignore[no-untyped-def]
+        trained_on.append(set(data.origin.tolist()))
+        return train_model(data, *args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(layouts, "train_model", spy)
+    choice, model = choose_layout(sets, origins, FAST)
+    assert model is not None and model.network.config == choice.config
+    assert choice.how == "held-out error" and len(trained_on) == 2 and trained_on[0] == trained_on[1]
+    assert trained_on[0] < set(origins.tolist())  # never the test fold; the held-out ones not either
+    assert choice.held_out == len(origins) - len(trained_on[0]) == pytest.approx(CHOICE_SHARE * len(origins), abs=2)
+    names = [n for n, _, _ in choice.scores]
+    means = [m for _, m, _ in choice.scores]
+    assert names == ["default", "world"] and choice.name == names[int(np.argmin(means))]
+    assert choice.info()["chosen"] == choice.name and set(choice.info()["options"]) == {"default", "world"}
+    assert choice.name in choice.summary() and "held-out" in choice.summary()
+
+
+def test_too_few_sequences_keep_the_given_layout(sequences: list) -> None:
+    sets = [(c, TrainingSet.build(sequences[:12], c, along=0)) for c in layout_options(SMALL)]
+    choice, model = choose_layout(sets, np.arange(12), FAST)
+    assert model is None and choice.config == SMALL and not choice.scores
+    assert choice.how == "too few sequences to choose"
+
+
+def test_fit_records_the_choice_and_a_warm_start_keeps_its_layout(sequences: list) -> None:
+    sequences = sequences[:60]
+    result, choice = fit(sequences, SMALL, FAST)
+    assert result.network.config == choice.config and result.extra["layout"]["chosen"] == choice.name
+    assert result.seconds > 0 and result.train_sequences == len(sequences) - choice.held_out  # the choice's model
+    refit, again = fit(sequences, SMALL, replace(FAST, refit=True))
+    assert again.name == choice.name and refit.train_sequences == len(sequences)  # trained again on all
+    again, kept = fit(sequences, choice.config, FAST, init=result.network)
+    assert kept.how == "given" and kept.config == choice.config and again.extra["layout"]["how"] == "given"
+    _, off = fit(sequences, SMALL, replace(FAST, choose_layout=False))
+    assert off.how == "given" and layout_name(off.config) == "default"
+
+
+def test_an_unknown_way_of_choosing_is_refused() -> None:
+    with pytest.raises(UnknownChoiceError, match="held-out error"):
+        LayoutChoice(SMALL, "by hand")
