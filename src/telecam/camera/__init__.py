@@ -6,7 +6,7 @@ in, a :class:`CameraTick` out, and every tick recorded in ``controller.log`` (a
 See ``docs/camera.md``.
 """
 
-from telecam.camera.alternatives import distinct_views, tangent_direction, view_in_direction
+from telecam.camera.alternatives import distinct_views, relative_confidence, tangent_direction, view_in_direction
 from telecam.camera.auto import AssistCamera, AutoCamera
 from telecam.camera.context import EVENTS, TRACKPAD_DIRECTIONS, CameraContext, CameraTick, Source, trackpad_vector
 from telecam.camera.factory import PLANNER_SETTINGS, make_controller
@@ -57,6 +57,7 @@ __all__ = [
     "distinct_views",
     "make_controller",
     "manual_step",
+    "relative_confidence",
     "tangent_direction",
     "time_profile",
     "trackpad_vector",

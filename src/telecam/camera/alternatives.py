@@ -6,6 +6,8 @@
   alternatives sees different views, not near-duplicates.
 - :func:`view_in_direction`: a manual nudge during an automatic move read as a hint of intent:
   the best-scored candidate that lies in the nudge's direction as seen from the current view.
+- :func:`relative_confidence`: what a person can read of the alternatives' scores (each in
+  ``[0, 1]``, often all near 0): how the model shares its confidence among them.
 """
 
 from __future__ import annotations
@@ -20,7 +22,10 @@ from telecam.geometry.distance import angle_between
 from telecam.geometry.spherical import Viewpoint
 from telecam.model.api import ScoredView
 
-__all__ = ["distinct_views", "tangent_direction", "view_in_direction"]
+__all__ = ["SCORE_EPS", "distinct_views", "relative_confidence", "tangent_direction", "view_in_direction"]
+
+SCORE_EPS = 1e-12
+"""Scores are clipped into ``[SCORE_EPS, 1 - SCORE_EPS]`` before their log-odds are taken."""
 
 
 def distinct_views(views: Sequence[ScoredView], min_separation: float, limit: int | None = None) -> list[ScoredView]:
@@ -94,3 +99,26 @@ def view_in_direction(
         if float(np.arccos(np.clip(np.dot(step, u), -1.0, 1.0))) <= cone and (best is None or c.score > best.score):
             best = c
     return best
+
+
+def relative_confidence(scores: Sequence[float]) -> list[float]:
+    """The softmax of the scores' log-odds: each view's share of the model's confidence among
+    ``scores`` (probabilities in ``[0, 1]``, a sigmoid's), summing to 1; ``[]`` for none.
+
+    A score ``p = sigmoid(z)`` gives back its raw score ``z``, so this is the softmax of the raw
+    scores: ``0.002`` against ``0.001`` is about 2 to 1, however small both are.
+
+    >>> [round(c, 3) for c in relative_confidence([0.002, 0.001, 0.001])]
+    [0.5, 0.25, 0.25]
+    >>> relative_confidence([0.3])
+    [1.0]
+    """
+    raw = np.asarray(scores, dtype=np.float64)
+    if raw.size == 0:
+        return []
+    if not np.all(np.isfinite(raw)):
+        raise ConfigError(f"relative confidence: scores must be finite, got {list(scores)}")
+    p = np.clip(raw, SCORE_EPS, 1.0 - SCORE_EPS)
+    z = np.log(p) - np.log1p(-p)
+    e = np.exp(z - z.max())
+    return [float(x) for x in e / e.sum()]

@@ -109,7 +109,8 @@ def _call_soon(loop: asyncio.AbstractEventLoop, callback: Callable[[], object]) 
 def _hello(station: Station, handle: SessionHandle, resumed: bool) -> Hello:
     s, c = handle.session, station.config
     return Hello(session=handle.id, resumed=resumed, tasks=list(TASKS), modes=list(MODES), task=s.task,
-                 mode=s.mode, width=c.width, height=c.height, fps=c.fps, model_version=station.serving.version,
+                 mode=s.mode, width=c.width, height=c.height, fps=c.fps, motion_frame=c.motion_frame,
+                 model_version=station.serving.version,
                  swap_every=c.swap_every, alternatives=c.alternatives,
                  training=station.trainer is not None)  # fmt: skip
 

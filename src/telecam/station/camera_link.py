@@ -28,6 +28,7 @@ from telecam.camera import (
     FlightController,
     ModeConfig,
     make_controller,
+    relative_confidence,
 )
 from telecam.camera.driver import CameraDriver
 from telecam.geometry.spherical import Viewpoint
@@ -164,9 +165,11 @@ class CameraLink:
         fields: dict[str, Any] = {"version": None, "score": None}
         if isinstance(controller, AutoCamera):
             ranked, index = controller.alternatives, controller.alternative_index
-            score = round(ranked[index].score, 4) if ranked else None
-            fields = {"version": self.predictor.last_version, "score": score, "alternatives": len(ranked),
+            fields = {"version": self.predictor.last_version, "score": None, "alternatives": len(ranked),
                       "index": index}  # fmt: skip
+            if ranked:
+                shares = relative_confidence([r.score for r in ranked])
+                fields.update(score=ranked[index].score, rank=index + 1, confidence=round(shares[index], 4))
         msg = Prediction(why=why, mode=self.mode, theta=round(theta, 2), phi=round(phi, 2), **fields)
         self.prediction = msg
         self._post(msg.dump(), None)

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from telecam.checks import check_flag, check_int, check_number
 from telecam.errors import ConfigError, UnknownChoiceError
+from telecam.station.motion import MOTION_FRAMES
 from telecam.training.config import TrainConfig
 
 __all__ = ["MIN_TOKEN_LENGTH", "StationConfig", "is_loopback"]
@@ -46,7 +47,9 @@ class StationConfig:
     ``session_ttl_s`` a detached session is kept for its tab to come back, ``randomize``
     (Study 2's random layouts), ``seed`` of the sessions' random generators,
     ``alternatives`` distinct views offered per request (``N`` steps through them; 0 = off),
-    ``gripper_speed`` m/s and ``yaw_rate`` rad/s at full input.
+    ``gripper_speed`` m/s and ``yaw_rate`` rad/s at full input, ``motion_frame`` the frame the
+    gripper keys move in (one of :data:`~telecam.station.motion.MOTION_FRAMES`: ``view``, the
+    paper's, or ``gravity``, W/S along world z).
     Data and learning: the SQLite ``db``, the serving ``model`` folder (``None``: the default
     model), ``swap_every`` recorded interactions between weight swaps, ``train`` (run the online
     trainer), ``train_epochs`` per round (by default ``TrainConfig``'s), ``train_data`` (extra
@@ -104,6 +107,11 @@ class StationConfig:
     alternatives: int = field(default=3, metadata={"help": "distinct views per request (N key)"})
     randomize: bool = field(default=False, metadata={"help": "random cube layouts at each trial (Study 2)"})
     seed: int = field(default=0, metadata={"help": "seed of the sessions' random generators (and a study's)"})
+    motion_frame: str = field(
+        default=MOTION_FRAMES[0],
+        metadata={"help": "frame of the gripper keys: view (the paper's) or gravity (W/S along world z)",
+                  "choices": MOTION_FRAMES},
+    )  # fmt: skip
     session_ttl_s: float = 600.0
     gripper_speed: float = 0.08
     yaw_rate: float = 0.8
@@ -147,6 +155,8 @@ class StationConfig:
             raise UnknownChoiceError("task", self.task, TASKS)
         if self.mode not in MODES:
             raise UnknownChoiceError("camera mode", self.mode, MODES)
+        if self.motion_frame not in MOTION_FRAMES:
+            raise UnknownChoiceError("motion frame", self.motion_frame, MOTION_FRAMES)
         for name in ("randomize", "train"):
             check_flag(f"station: {name}", getattr(self, name))
         check_int("station: seed", self.seed, 0)

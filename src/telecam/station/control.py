@@ -74,13 +74,18 @@ class AlternatingControl:
                 self.owner = "camera"
         return released, taken
 
-    def gripper_command(self, dt: float, speed: float, yaw_rate: float) -> GripperCommand | None:
+    def gripper_command(
+        self, dt: float, speed: float, yaw_rate: float, to_view: NDArray[np.float64] | None = None
+    ) -> GripperCommand | None:
         """The gripper's command for ``dt`` seconds at ``speed`` m/s and ``yaw_rate`` rad/s at full
-        input, or ``None`` while it is held still."""
+        input, in the viewing frame, or ``None`` while it is held still. ``to_view`` ``(3, 3)``
+        turns the inputs' frame (:mod:`telecam.station.motion`) into the viewing frame (``None``:
+        they are in it)."""
         g = self.held.gripper
         if not g.moving:
             return None
-        return GripperCommand(np.asarray(g.move) * speed, g.yaw * yaw_rate, dt)
+        move = np.asarray(g.move) if to_view is None else to_view @ np.asarray(g.move)
+        return GripperCommand(move * speed, g.yaw * yaw_rate, dt)
 
     @property
     def trackpad(self) -> NDArray[np.float64] | None:

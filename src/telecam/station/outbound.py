@@ -28,6 +28,7 @@ __all__ = [
     "GripperStatus",
     "Hello",
     "ModelSwap",
+    "MotionStatus",
     "Outbound",
     "Outcome",
     "Prediction",
@@ -51,7 +52,8 @@ class Outbound(BaseModel):
 
 
 class Hello(Outbound):
-    """The session the page is connected to, and the station's settings it shows."""
+    """The session the page is connected to, and the station's settings it shows (``motion_frame``:
+    the frame the gripper keys move in, :mod:`telecam.station.motion`)."""
 
     type: Literal["hello"] = "hello"
     session: str
@@ -63,10 +65,13 @@ class Hello(Outbound):
     width: int
     height: int
     fps: float
+    motion_frame: str
     model_version: int
     swap_every: int
     alternatives: int
     training: bool
+    new_trial: bool = True
+    """Whether the page may start a new trial (``Enter``); a study's trial may not."""
 
 
 class GripperStatus(BaseModel):
@@ -91,6 +96,19 @@ class CameraStatus(BaseModel):
     position: list[float]
 
 
+class MotionStatus(BaseModel):
+    """Where the gripper keys move it (:func:`telecam.station.motion.motion_hint`): the ``frame``,
+    the gripper ``at`` ``[x, y]`` in the image and the image offsets of a short step along each
+    of the frame's ``axes`` (``right``, ``up``, ``back``: D, W, F), fractions of the width and
+    height from the top-left corner (empty when the gripper is behind the camera)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    frame: str
+    at: list[float]
+    axes: list[list[float]]
+
+
 class Status(Outbound):
     """The session now: the simulated ``time`` (s), the ``phase``, the trial, who has control."""
 
@@ -108,6 +126,7 @@ class Status(Outbound):
     recorded: int
     gripper: GripperStatus
     camera: CameraStatus
+    motion: MotionStatus
 
 
 class TrialStart(Outbound):
@@ -136,8 +155,10 @@ class Outcome(Outbound):
 
 class Prediction(Outbound):
     """A flight the camera mode planned (``why``: ``request`` or ``alternative``) to ``theta``,
-    ``phi`` (deg); with the model's ``version`` and ``score`` where a model chose it, and which of
-    how many ``alternatives`` it is (``index``)."""
+    ``phi`` (deg); with the model's ``version`` and raw ``score`` (in ``[0, 1]``) where a model
+    chose it, which of how many ``alternatives`` it is (``index``, from 0; ``rank`` from 1) and its
+    ``confidence``, the share of the model's confidence among the alternatives
+    (:func:`~telecam.camera.alternatives.relative_confidence`, in ``[0, 1]``)."""
 
     type: Literal["prediction"] = "prediction"
     why: str
@@ -148,6 +169,8 @@ class Prediction(Outbound):
     score: float | None
     alternatives: int | None = None
     index: int | None = None
+    rank: int | None = None
+    confidence: float | None = None
 
 
 class CameraEvent(Outbound):

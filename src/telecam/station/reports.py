@@ -16,7 +16,9 @@ from numpy.typing import NDArray
 from telecam.geometry.rotations import quat_to_yaw
 from telecam.geometry.spherical import Viewpoint, deg
 from telecam.sim import FinishedAttempt, TrialResult, Workplace
-from telecam.station.outbound import CameraStatus, GripperStatus, Outcome, Prediction, Status
+from telecam.sim.constants import FOVY_DEG
+from telecam.station.motion import motion_hint
+from telecam.station.outbound import CameraStatus, GripperStatus, MotionStatus, Outcome, Prediction, Status
 
 __all__ = ["attempt_meta", "outcome_message", "status_message"]
 
@@ -25,24 +27,31 @@ def _round(values: NDArray[np.float64], digits: int = 4) -> list[float]:
     return [round(float(v), digits) for v in values]
 
 
-def status_message(wp: Workplace, view: Viewpoint, *, stationary: bool, **fields: Any) -> Status:
+def status_message(
+    wp: Workplace, view: Viewpoint, *, stationary: bool, frame: str, axes: NDArray[np.float64], **fields: Any
+) -> Status:
     """The ``status`` message: the workplace's clock and phase, the gripper (position m, yaw deg,
     opening m, whether ``stationary``), the camera ``view`` about the target (deg, m) and position
-    (m), plus the session's ``fields`` (see :class:`~telecam.station.outbound.Status`)."""
+    (m), where the gripper keys move it in the image (motion ``frame``, its ``axes`` ``(3, 3)``:
+    :func:`~telecam.station.motion.motion_hint`), plus the session's ``fields`` (see
+    :class:`~telecam.station.outbound.Status`)."""
     g = wp.gripper()
+    at, steps = motion_hint(g.position, axes, wp.camera_position, wp.camera_frame, FOVY_DEG, wp.width / wp.height)
+    motion = MotionStatus(frame=frame, at=at, axes=steps)
     theta, phi = view.degrees
     gripper = GripperStatus(position=_round(g.position), yaw_deg=round(float(deg(quat_to_yaw(g.quaternion))), 2),
                             opening=round(g.opening, 4), stationary=stationary)  # fmt: skip
     camera = CameraStatus(theta=round(theta, 2), phi=round(phi, 2), r=round(view.r, 4),
                           position=_round(wp.camera_position))  # fmt: skip
-    return Status(time=round(wp.time, 3), phase=wp.phase, **fields, gripper=gripper, camera=camera)
+    return Status(time=round(wp.time, 3), phase=wp.phase, **fields, gripper=gripper, camera=camera, motion=motion)
 
 
 def attempt_meta(
     mode: str, session: str, trial: int, prediction: Prediction | None, **study: str | int
 ) -> dict[str, Any]:
     """A station record's ``meta``: ``source``, ``camera_mode``, ``session`` (id prefix), ``trial``,
-    and, when the attempt flew to a model's view, ``model_version`` and ``predicted`` ``[theta, phi]`` deg;
+    and, when the attempt flew to a model's view, ``model_version``, ``predicted`` ``[theta, phi]`` deg
+    and ``predicted_score`` (the model's raw score of that view, ``None`` for a mode without a model);
     ``study``: what a study session adds (``study``, ``participant``, ``study_step``, ``study_kind``).
 
     >>> flown = Prediction(why="request", mode="auto", theta=40.0, phi=10.0, version=3, score=0.9)
@@ -55,6 +64,7 @@ def attempt_meta(
     if prediction is not None:
         meta["model_version"] = prediction.version
         meta["predicted"] = [prediction.theta, prediction.phi]
+        meta["predicted_score"] = prediction.score
     return meta
 
 

@@ -51,6 +51,7 @@ from telecam.station.camera_link import CameraLink
 from telecam.station.config import StationConfig
 from telecam.station.control import AlternatingControl, Owner
 from telecam.station.inbox import Inbox
+from telecam.station.motion import motion_axes
 from telecam.station.outbound import Rejected, TrialStart
 from telecam.station.protocol import Control, Message, NextView, Request, Reset, Toggle
 from telecam.station.reports import attempt_meta, outcome_message, status_message
@@ -106,6 +107,9 @@ class Session:
         self.control = AlternatingControl(clock)
         self.applied_seq = 0
         """The last page input applied (stamped on every frame)."""
+        self._axes: NDArray[np.float64] | None = None
+        """The axes the gripper keys move along (world), captured when the gripper took control."""
+        self._to_view: NDArray[np.float64] | None = None
         self._debt = 0.0
         self._request = False
         self._next = False
@@ -230,7 +234,9 @@ class Session:
     def status(self) -> dict[str, Any]:
         """The session now, for the page (see :func:`telecam.station.reports.status_message`)."""
         wp = self.workplace
-        return status_message(wp, self.link.view(wp), stationary=self.control.stationary, task=self.task,
+        axes = self._axes if self._axes is not None else motion_axes(wp.camera_frame, self.config.motion_frame)
+        return status_message(wp, self.link.view(wp), stationary=self.control.stationary,
+                              frame=self.config.motion_frame, axes=axes, task=self.task,
                               mode=self.mode, trial=self.trial, owner=self.control.owner, flying=self.flying,
                               masked=self.masked, seq=self.applied_seq, model_version=self.serving.version,
                               recorded=self.recorded).dump()  # fmt: skip
@@ -276,6 +282,7 @@ class Session:
         self.rules.lay_out(self.workplace, self._rng)
         self.link.reset()
         self.control.owner, self._request, self._next = None, False, False
+        self._axes = self._to_view = None
         self.control.forget_motion()
         self.trial += 1
         self.rules.started(self)
@@ -287,7 +294,7 @@ class Session:
             raise TelecamError("final action: the trial is over; start a new trial (Enter)")
         view = Viewpoint.from_offset(wp.camera_position - wp.target().position).degrees
         self.link.stop()
-        self.control.owner = None
+        self.control.owner, self._axes, self._to_view = None, None, None
         attempt = wp.close_gripper() if wp.phase == "pick" else wp.open_gripper()
         if attempt is None:
             return
@@ -311,10 +318,13 @@ class Session:
         released, taken = self.control.arbitrate(can_grip=not wp.done)
         if released:
             wp.end_gripper_hold()
+            self._axes = self._to_view = None
         if taken:
             self.link.stop()
             self._request = self._next = False
-            wp.begin_gripper_hold()
+            held = wp.begin_gripper_hold()
+            self._axes = motion_axes(held, self.config.motion_frame)
+            self._to_view = held.T @ self._axes  # the keys' axes in the viewing frame the workplace moves in
 
     def _advance(self, dt: float) -> None:
         """One step of ``dt`` seconds through the camera link (the one place the clock moves): the
@@ -324,7 +334,7 @@ class Session:
         request, self._request = self._request, False
         next_view, self._next = self._next, False
         if control.owner == "gripper":
-            command = control.gripper_command(dt, self.config.gripper_speed, self.config.yaw_rate)
+            command = control.gripper_command(dt, self.config.gripper_speed, self.config.yaw_rate, self._to_view)
             self.link.step(wp, dt, gripper=command, holding=True, next_view=next_view)  # no request: refused
             return
         busy = control.owner == "camera" or request or next_view or self.flying or self.link.follows_gripper
