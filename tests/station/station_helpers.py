@@ -113,3 +113,11 @@ def hold_keys(page: Any, *keys: str, ms: int) -> None:
     page.wait_for_timeout(ms)
     for key in reversed(keys):
         page.keyboard.up(key)
+
+
+def video_notice(page: Any, words: str) -> str:
+    """The notice on the video (``showVideoNotice`` of ``app.js``) once it shows ``words``, on a Playwright ``page``."""
+    shown = "!document.getElementById('notice').hidden"
+    page.wait_for_function(f"{shown} && document.getElementById('notice').textContent.includes({words!r})",
+                           timeout=10_000)  # fmt: skip
+    return str(page.text_content("#notice"))

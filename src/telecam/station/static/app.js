@@ -8,7 +8,9 @@
 (() => {
   const HEADER_BYTES = 24;
   const KEEPALIVE_MS = 250;         // held inputs are repeated this often (the station releases silent holds)
-  const REQUEST_HOLD_MS = 300;      // the camera trigger held this long with no direction asks for a view
+  const REQUEST_HOLD_MS = 300;      // the camera trigger held alone this long asks for a view (shorter: nothing)
+  const NOTICE_MS = 3000;           // how long a notice stays on the video
+  const ARROW_MIN_PX = 24;          // the shortest arrow drawn at the gripper (a step seen end-on is short)
   const DEADZONE = 0.15;            // gamepad sticks
   const MAX_SAMPLES = 500;
 
@@ -24,7 +26,7 @@
   // What tests and the benchmark read (window.telecam).
   const T = window.telecam = {
     hello: null, status: null, connected: false, frames: 0, lastFrame: null, fps: 0,
-    predictions: [], trials: [], recorded: [], rejected: [], models: [], errors: [],
+    predictions: [], trials: [], recorded: [], rejected: [], models: [], errors: [], notices: [], arrows: [],
     delays: [], shownDelays: [], transit: [], decode: [], seq: 0, enabled: true,
     pending: () => pending.size,
   };
@@ -148,9 +150,10 @@
         return log(`recorded ${m.id} (row ${m.row}, ${m.total} in the database)${m.late ? ", after a wait" : ""}`);
       case "model": push(T.models, m); setText("model", `model v${m.version}`);
         return log(`the serving model is now v${m.version}`);
-      case "rejected": push(T.rejected, m); return log(`refused: ${m.reason}`);
+      case "rejected": push(T.rejected, m); showVideoNotice(`refused: ${m.reason}`, "bad");
+        return log(`refused: ${m.reason}`);
       case "camera": return log(`camera: ${m.event}`);
-      case "error": push(T.errors, m); banner(m.message, "bad"); return log(`error: ${m.message}`);
+      case "error": push(T.errors, m); showVideoNotice(`error: ${m.message}`, "bad"); return log(`error: ${m.message}`);
       default: return undefined;
     }
   }
@@ -161,6 +164,10 @@
     fill($("task"), m.tasks, m.task);
     fill($("mode"), m.modes, m.mode);
     setText("model", `model v${m.model_version}`);
+    if (m.motion_frame === "gravity") {
+      setText("motion-note", "W / S move the gripper straight up and down; the other keys move it in the camera's "
+        + "view, level with the table, frozen when the trigger is pressed.");
+    }
     pending.clear(); T.seq = 0; lastSent = "";
     log(`${m.resumed ? "resumed" : "new"} session ${m.session.slice(0, 8)} (${m.width}x${m.height} at ${m.fps} fps)`);
   }
@@ -183,6 +190,7 @@
       const el = $(id);
       if (el && document.activeElement !== el && el.value !== value) el.value = value;
     }
+    drawArrows();
     const o = $("owner");
     if (!o) return;
     o.textContent = m.owner ? `${m.owner} control` : (m.flying ? "camera flying" : "no control");
@@ -193,10 +201,20 @@
     push(T.predictions, m);
     const li = document.createElement("li");
     const who = m.version === null ? `${m.mode} (no model)` : `model v${m.version}`;
-    const alt = m.alternatives ? ` · view ${m.index + 1}/${m.alternatives}` : "";
-    const score = m.score === null ? "" : ` · score ${m.score.toFixed(2)}`;
-    li.textContent = `${who}: θ ${m.theta.toFixed(0)}°, φ ${m.phi.toFixed(0)}°${score}${alt}`;
+    const rank = m.rank ? ` · #${m.rank} of ${m.alternatives}` : "";
+    const share = m.confidence === undefined || m.confidence === null || m.alternatives < 2 ? ""
+      : ` · ${(100 * m.confidence).toFixed(0)}%`;
+    li.textContent = `${who}: θ ${m.theta.toFixed(0)}°, φ ${m.phi.toFixed(0)}°${rank}${share}`;
+    if (m.score !== null) {
+      li.title = `the model's raw score ${m.score.toPrecision(3)}; the % is this view's share of the model's `
+        + `confidence among the ${m.alternatives} alternatives`;
+    }
     if ($("predictions")) $("predictions").prepend(li);
+    if (m.alternatives > 1) {
+      const more = m.alternatives - 1 - m.index;
+      const where = m.why === "alternative" ? `view ${m.rank} of ${m.alternatives} · ` : "";
+      showVideoNotice(`${where}N: ${more > 0 ? `next view, ${more} more` : "back to the first view"}`);
+    }
   }
 
   function onTrial(m) {
@@ -213,9 +231,31 @@
     });
     if ($("trials")) $("trials").tBodies[0].prepend(row);
     const what = m.action === "pick" ? "Pick" : `Place (IoU ${m.iou === null ? "–" : m.iou.toFixed(2)})`;
-    banner(`${what}: ${m.success ? "success" : "failure"}${m.done ? " — trial over, Enter for a new one" : ""}`,
+    const over = T.hello && T.hello.new_trial === false ? " — trial over" : " — trial over, Enter for a new one";
+    banner(`${what}: ${m.success ? "success" : "failure"}${m.done ? over : ""}`,
       m.success ? "ok" : "bad");
   }
+
+  // A short notice on the video (a refusal, an error, what a key can do next): the newest replaces the last.
+  let noticeTimer = null;
+  function showVideoNotice(text, kind) {
+    push(T.notices, { text, kind: kind || "", at: performance.now() });
+    const video = $("video");
+    if (!video) return;
+    let box = $("notice");
+    if (!box) {
+      box = document.createElement("div");
+      box.id = "notice";
+      box.setAttribute("role", "status");
+      video.append(box);
+    }
+    box.textContent = text;
+    box.className = kind || "";
+    box.hidden = false;
+    if (noticeTimer) clearTimeout(noticeTimer);
+    noticeTimer = setTimeout(() => { box.hidden = true; noticeTimer = null; }, NOTICE_MS);
+  }
+  T.showVideoNotice = showVideoNotice;
 
   function banner(text, kind) {
     const b = $("banner");
@@ -262,6 +302,41 @@
     };
   }
 
+  // Arrows at the gripper for the held gripper keys, from the status's motion hint (telecam.station.motion):
+  // drawn on their own canvas over the video. T.arrows: what is drawn, [key, x0, y0, x1, y1] in its pixels.
+  const KEY_NAMES = { KeyD: "D", KeyA: "A", KeyW: "W", KeyS: "S", KeyF: "F", KeyR: "R" };
+  function drawArrows() {
+    const layer = $("arrows");
+    if (!layer) return;
+    if (layer.width !== canvas.width || layer.height !== canvas.height) {
+      layer.width = canvas.width; layer.height = canvas.height;
+    }
+    const g = layer.getContext("2d");
+    g.clearRect(0, 0, layer.width, layer.height);
+    T.arrows = [];
+    const hint = T.status && T.status.motion;
+    const gripping = keys.has("ShiftLeft") || keys.has("ShiftRight");
+    if (!hint || !hint.at.length || !gripping) return;
+    const [w, h] = [layer.width, layer.height];
+    const x0 = hint.at[0] * w, y0 = hint.at[1] * h;
+    g.lineWidth = Math.max(2, w / 320); g.strokeStyle = g.fillStyle = "#e3b341";
+    g.font = `bold ${Math.max(12, Math.round(w / 60))}px system-ui, sans-serif`;
+    for (const [code, [axis, sign]] of Object.entries(MOVE_KEYS)) {
+      if (!keys.has(code)) continue;
+      let dx = sign * hint.axes[axis][0] * w, dy = sign * hint.axes[axis][1] * h;
+      const n = Math.hypot(dx, dy);
+      if (n < 1e-6) continue;
+      if (n < ARROW_MIN_PX) { dx *= ARROW_MIN_PX / n; dy *= ARROW_MIN_PX / n; }
+      const x1 = x0 + dx, y1 = y0 + dy, a = Math.atan2(dy, dx), head = Math.max(6, w / 120);
+      g.beginPath(); g.moveTo(x0, y0); g.lineTo(x1, y1); g.stroke();
+      g.beginPath(); g.moveTo(x1, y1);
+      g.lineTo(x1 - head * Math.cos(a - 0.5), y1 - head * Math.sin(a - 0.5));
+      g.lineTo(x1 - head * Math.cos(a + 0.5), y1 - head * Math.sin(a + 0.5)); g.fill();
+      g.fillText(KEY_NAMES[code], x1 + 4 * Math.cos(a) - 4, y1 + 12 * Math.sin(a) + 4);
+      T.arrows.push([KEY_NAMES[code], x0, y0, x1, y1]);
+    }
+  }
+
   function nextSeq() { T.seq += 1; return T.seq; }
 
   function sendControl(force) {
@@ -289,11 +364,14 @@
     if (camHold.timer) clearTimeout(camHold.timer);
     camHold = { down: false, since: 0, usedDir: false, requested: false, timer: null };
     if (notify) sendControl(false);
+    drawArrows();
   }
 
+  // C asks for a view only when held alone for REQUEST_HOLD_MS: any other key while it is down
+  // (an arrow: the camera is driven by hand from the first frame) or a shorter press asks for nothing.
   function cameraDown() {
-    const pushed = Object.keys(DIR_KEYS).some((code) => keys.has(code));
-    camHold = { down: true, since: performance.now(), usedDir: pushed, requested: false, timer: null };
+    const others = [...keys].some((code) => code !== "KeyC");
+    camHold = { down: true, since: performance.now(), usedDir: others, requested: false, timer: null };
     camHold.timer = setTimeout(() => {
       if (camHold.down && !camHold.usedDir && !camHold.requested) { camHold.requested = true; action("request"); }
     }, REQUEST_HOLD_MS);
@@ -301,7 +379,6 @@
 
   function cameraUp() {
     if (camHold.timer) clearTimeout(camHold.timer);
-    if (camHold.down && !camHold.usedDir && !camHold.requested) action("request");
     camHold.down = false;
   }
 
@@ -323,8 +400,9 @@
       case "KeyC": keys.add(ev.code); cameraDown(); return sendControl(false);
       default:
         keys.add(ev.code);
-        if (ev.code in DIR_KEYS && camHold.down) camHold.usedDir = true;
-        return sendControl(false);
+        if (camHold.down) camHold.usedDir = true;
+        sendControl(false);
+        return drawArrows();
     }
   });
 
@@ -334,6 +412,7 @@
     keys.delete(ev.code);
     if (ev.code === "KeyC") cameraUp();
     sendControl(false);
+    drawArrows();
   });
 
   window.addEventListener("blur", () => releaseAll(true));
@@ -371,7 +450,6 @@
       if (next.camera && !padCam.usedDir && !padCam.requested && performance.now() - padCam.since > REQUEST_HOLD_MS) {
         padCam.requested = true; action("request");
       }
-      if (!next.camera && pad.camera && !padCam.usedDir && !padCam.requested) action("request");
       pad = next;
       if (edge(0)) action("toggle");
       if (edge(2)) action("request");
