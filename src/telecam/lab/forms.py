@@ -48,11 +48,15 @@ class Item:
 
 @dataclass(frozen=True)
 class Questionnaire:
-    """A ``key`` (``"tlx"``, ``"control"``), the ``title`` shown and its ``items`` in order."""
+    """A ``key`` (``"tlx"``, ``"control"``), the ``title`` shown and its ``items`` in order; the
+    ``instructions`` the participant reads (what the answers' scale means) and what its ``scored``
+    scales mean (after reverse items are reversed: the report's figures say it)."""
 
     key: str
     title: str
     items: tuple[Item, ...]
+    instructions: str = ""
+    scored: str = ""
 
     def __post_init__(self) -> None:
         keys = [i.key for i in self.items]

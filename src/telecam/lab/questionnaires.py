@@ -51,7 +51,7 @@ __all__ = [
 _TLX_LOW, _TLX_HIGH = "Very low", "Very high"
 TLX = Questionnaire(
     "tlx",
-    "NASA Task Load Index (higher = more load)",
+    "NASA Task Load Index",
     (
         Item("mental", "Mental demand: how mentally demanding was the task?", "mental", low=_TLX_LOW, high=_TLX_HIGH),
         Item("physical", "Physical demand: how physically demanding was the task?", "physical",
@@ -65,6 +65,8 @@ TLX = Questionnaire(
         Item("frustration", "Frustration: how insecure, discouraged, irritated, stressed and annoyed were you?",
              "frustration", low=_TLX_LOW, high=_TLX_HIGH),
     ),
+    instructions="For each question: 1 = very low, 7 = very high (for performance: 1 = perfect, 7 = failure).",
+    scored="higher = more load",
 )  # fmt: skip
 """NASA-TLX on seven points; every subscale reads "higher = more load" (Fig. 9's direction)."""
 
@@ -75,7 +77,7 @@ def _agree(key: str, text: str, scale: str, reverse: bool = False) -> Item:
 
 CONTROL = Questionnaire(
     "control",
-    "Perceived control experience (higher = better)",
+    "Perceived control experience",
     (
         _agree("goal_1", "The robot perceives accurately what my goals are.", "goal_understanding"),
         _agree("goal_2", "The robot does not understand what I am trying to accomplish.", "goal_understanding", True),
@@ -91,6 +93,9 @@ CONTROL = Questionnaire(
         _agree("ease_2", "I felt confident controlling the robot.", "ease_of_use"),
         _agree("ease_3", "I could accurately control the robot.", "ease_of_use"),
     ),
+    instructions="For each statement: 1 = strongly disagree, 7 = strongly agree. Some statements are worded "
+    "positively and some negatively; answer each one as it is written.",
+    scored="scored: higher = better, negative statements reversed",
 )  # fmt: skip
 """Table 2 of the paper; "robot" is the whole telemanipulation system (the paper's footnote 2)."""
 

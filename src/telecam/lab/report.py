@@ -97,7 +97,8 @@ def _figures(result: Mapping[str, Any], out: Path, trials: pd.DataFrame | None) 
         if scales:
             panels, marks = _panels(result, scales, groups)
             path = out / f"{name}.png"
-            files.append(plot_boxes(panels, path, title=questionnaire.title, marks=marks, ylim=_LIKERT_YLIM, columns=6))
+            title = f"{questionnaire.title} ({questionnaire.scored})"
+            files.append(plot_boxes(panels, path, title=title, marks=marks, ylim=_LIKERT_YLIM, columns=6))
     means = result.get("participant_means", {})
     if grouped and means:
         panels = {label: {g: {c: _values(means[m], c, ids) for c in result["conditions"]} for g, ids in groups.items()}

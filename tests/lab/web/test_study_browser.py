@@ -10,6 +10,7 @@ second participant closes the browser mid-trial and mid-questionnaire and resume
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -17,6 +18,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from telecam.camera.settings import MODE_NAMES
 from telecam.cli import main
 from telecam.geometry import Viewpoint
 from telecam.lab.questionnaires import CONTROL, TLX
@@ -27,7 +29,7 @@ from telecam.station.bench import CHROMIUM
 from telecam.station.config import StationConfig
 from telecam.station.server import ThreadedServer
 from telecam.station.service import Station
-from tests.station.station_helpers import FixedPredictor, hold_keys
+from tests.station.station_helpers import FixedPredictor, hold_keys, video_notice
 
 pytestmark = [
     pytest.mark.browser,
@@ -76,10 +78,14 @@ def open_study(browser: Any, server: ThreadedServer, participant: str) -> tuple[
 
 
 def at_step(page: Any, index: int, kind: str) -> dict[str, Any]:
-    """Wait until the page shows step ``index``; check that it is a ``kind`` step."""
+    """Wait until the page shows step ``index``; check that it is a ``kind`` step, and that nothing
+    on the page reads ``null`` (every step of every test is checked)."""
     page.wait_for_function(f"window.telecamStudy.state && window.telecamStudy.state.index === {index}", timeout=20_000)
     state = page.evaluate("window.telecamStudy.state")
     assert state["step"]["kind"] == kind and page.get_attribute("#page", "data-kind") == kind
+    assert not re.search(r"\bnull\b", page.inner_text("body")), page.inner_text("body")
+    progress = "finished" if state["finished"] else f"step {index} · {index} of {state['total']} done"  # from 0
+    assert page.inner_text("#progress") == progress
     return state
 
 
@@ -261,8 +267,9 @@ def test_without_an_id_the_page_asks_the_experimenter_for_one(browser, server) -
     assert listed.count() == len(progress)  # the experimenter's overview: everyone so far, and where they are
     for i, row in enumerate(progress.itertuples()):
         cells = listed.nth(i).locator("td").all_inner_texts()
-        where = "finished" if row.finished else f"step {row.progress + 1} of {row.steps}: {row.next_kind}"
-        assert cells == [row.participant, " > ".join(row.order), where]
+        done = f"step {row.progress} · {row.progress} of {row.steps} done: {row.next_kind}"  # from 0, as the CSVs
+        assert cells == [row.participant, " > ".join(MODE_NAMES[c] for c in row.order), done if not row.finished
+                         else "finished"]  # fmt: skip
     assert (
         listed.nth(0).locator("a").get_attribute("href")
         == f"/study?participant={progress.participant[0]}&token={TOKEN}"
@@ -285,4 +292,41 @@ def test_a_script_error_on_the_study_page_is_caught(browser, server) -> None:
     page.wait_for_timeout(200)
     assert any("thrown on purpose" in e for e in ERRORS[before:])
     del ERRORS[before:]  # expected here: not this test's failure
+    ctx.close()
+
+
+def test_the_pages_say_what_enter_does_show_refusals_and_what_the_scale_means(browser, server) -> None:
+    ctx, page = open_study(browser, server, "P21")
+    at_step(page, 0, "intro")
+    page.click("#next")
+    at_step(page, 1, "tutorial")
+    page.wait_for_function("window.telecam.connected && window.telecam.frames > 2", timeout=20_000)
+    page.keyboard.press("Space")  # a missed grasp ends the practice trial: Enter starts it again
+    page.wait_for_function("window.telecam.trials.some((t) => t.done)", timeout=10_000)
+    assert "trial over, Enter for a new one" in page.text_content("#banner")
+    page.keyboard.press("Enter")
+    page.wait_for_function("window.telecam.status.phase === 'pick'", timeout=10_000)
+    page.click("#next")
+    trial = at_step(page, 2, "trial")
+    start_trial(page, 2)
+    mode = trial["step"]["condition"]
+    page.keyboard.press("KeyN")  # no alternatives in a study
+    video_notice(page, "refused: next view")
+    page.keyboard.press("Enter")  # a study trial is not restarted
+    video_notice(page, "refused: new trial: a study trial ends with its final action")
+    if mode == "manual":
+        page.keyboard.press("KeyV")
+        video_notice(page, "refused: view request: the 'manual' camera mode has no view requests")
+    ended = page.evaluate("window.telecam.trials.length")  # the practice's outcome is among them
+    page.keyboard.press("Space")
+    page.wait_for_function(f"window.telecam.trials.length > {ended}", timeout=10_000)
+    banner = page.text_content("#banner")
+    assert "trial over" in banner and "Enter" not in banner
+    at_step(page, 3, "questionnaire")
+    assert "1 = very low, 7 = very high" in page.inner_text("#page")
+    answer(page, TLX.items, TLX_ANSWERS["manual"])
+    at_step(page, 4, "questionnaire")
+    text = page.inner_text("#page")
+    assert "Perceived control experience" in text and "higher = better" not in text
+    assert "1 = strongly disagree, 7 = strongly agree" in text and "negatively" in text
     ctx.close()

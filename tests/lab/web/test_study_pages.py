@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from telecam.lab.plan import make_plan
 from telecam.lab.questionnaires import CONTROL, TLX
+from telecam.lab.scoring import scale_scores
 from telecam.lab.web.pages import state_message
 from telecam.lab.web.requests import MAX_TEXT
 
@@ -50,3 +51,19 @@ def test_the_demographics_text_fields_carry_their_length_limit() -> None:
     (page,) = [s["page"] for s in states("study2") if s["step"]["kind"] == "demographics"]
     limits = {f["key"]: f["max_length"] for f in page["fields"]}
     assert limits["field"] == MAX_TEXT and limits["age"] is None and limits["gender"] is None
+
+
+def test_the_control_page_says_what_its_scale_means_and_the_scores_reverse_its_negative_statements() -> None:
+    control = next(s["page"]["questionnaire"] for s in states("study1") if s["step"]["questionnaire"] == "control")
+    assert "higher" not in control["title"] and "1 = strongly disagree, 7 = strongly agree" in control["instructions"]
+    negative = {i.key for i in CONTROL.items if i.reverse}
+    assert len(negative) == 3 and {i["key"] for i in control["items"]} >= negative
+    worst = {i.key: 7 if i.key in negative else 1 for i in CONTROL.items}  # agrees with every negative statement
+    assert set(scale_scores(CONTROL, worst).values()) == {1.0}  # ... which scores as the worst experience
+    assert "higher = better" in f"{CONTROL.title} ({CONTROL.scored})"  # what the report's figure says of the scores
+
+
+def test_the_keys_say_that_c_asks_only_when_held_alone() -> None:
+    pages = states("study2")
+    keys = {k for s in pages if s["step"]["kind"] == "trial" for row in s["page"]["keys"] for k in row}
+    assert "hold C alone, or V" in keys and not any("tap" in k for k in keys)

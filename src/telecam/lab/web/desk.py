@@ -191,12 +191,15 @@ class StudyDesk:
         return handle, resumed
 
     def hello(self, handle: SessionHandle) -> dict[str, Any]:
-        """What the study adds to (and changes in) the session's ``hello``: the step it runs."""
+        """What the study adds to (and changes in) the session's ``hello``: the step it runs, and
+        whether ``Enter`` starts a new trial (a tutorial's practice only)."""
         session = handle.session
         s = study_trial(session).setup
         task = s.spec.task
         study = StudyHello(participant=s.participant, step=s.step, kind=s.kind, mode=s.mode, task=task)
-        return {"study": study.dump(), "task": task, "mode": s.mode, "alternatives": session.alternatives}
+        restarts = s.kind == "tutorial"  # a trial ends with its final action: Enter is refused
+        return {"study": study.dump(), "task": task, "mode": s.mode, "alternatives": session.alternatives,
+                "new_trial": restarts}  # fmt: skip
 
     def _new_handle(self, setup: TrialSetup, sid: str) -> SessionHandle:
         """A new session (id ``sid``) that starts with ``setup``; seeded by the participant's number."""

@@ -63,10 +63,12 @@ class ItemView(_Part):
 
 
 class QuestionnaireView(_Part):
-    """A questionnaire: ``key``, ``title``, its ``items``, answered ``min``..``max``."""
+    """A questionnaire: ``key``, ``title``, the ``instructions`` (what the scale means), its
+    ``items``, answered ``min``..``max``."""
 
     key: str
     title: str
+    instructions: str
     items: list[ItemView]
     min: int
     max: int

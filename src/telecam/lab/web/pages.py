@@ -43,10 +43,10 @@ GRIPPER_KEYS = (
 """The gripper's keys, the same in every camera mode (see docs/station.md)."""
 MODE_KEYS: dict[str, tuple[tuple[str, str], ...]] = {
     "manual": (("drive the camera around the target", "hold C + arrow keys"),),
-    "random": (("ask for a new view: the camera flies there", "tap C, or V"),),
-    "auto": (("ask for a new view: the camera flies there", "tap C, or V"),),
+    "random": (("ask for a new view: the camera flies there", "hold C alone, or V"),),
+    "auto": (("ask for a new view: the camera flies there", "hold C alone, or V"),),
     "assist": (
-        ("ask for a view: the camera flies there", "tap C, or V"),
+        ("ask for a view: the camera flies there", "hold C alone, or V"),
         ("drive the camera yourself (also during a flight)", "hold C + arrow keys"),
     ),
     "dynamic": (("the camera follows the gripper; it has no keys", "-"),),
@@ -79,7 +79,8 @@ def _page(plan: StudyPlan, step: Step, mask: bool) -> Page:
     if step.kind == "questionnaire":
         (q,) = [q for q in condition_questionnaires(plan.design, str(step.condition)) if q.key == step.questionnaire]
         items = [ItemView(key=i.key, text=i.text, low=i.low, high=i.high) for i in q.items]
-        view = QuestionnaireView(key=q.key, title=q.title, items=items, min=LIKERT_MIN, max=LIKERT_MAX)
+        view = QuestionnaireView(key=q.key, title=q.title, instructions=q.instructions, items=items, min=LIKERT_MIN,
+                                 max=LIKERT_MAX)  # fmt: skip
         return QuestionnairePage(questionnaire=view)
     if step.kind == "demographics":
         fields = [FieldView(key=f.key, text=f.text, kind=f.kind, choices=list(f.choices), lo=f.lo, hi=f.hi,

@@ -6,7 +6,8 @@
 - ``POST /study/api/begin`` ``{"participant"}``: start or resume the participant's plan; their state;
 - ``GET /study/api/state?participant=ID``: their state;
 - ``GET /study/api/participants``: every participant of the study and how far they got (the
-  experimenter's overview on the page that asks for an ID);
+  experimenter's overview on the page that asks for an ID), with the study's ``names`` of the
+  camera modes (``Rand-Cam``);
 - ``POST /study/api/submit`` ``{"participant", "step", "answers" | "ranking"}``: finish the current step;
 - websocket ``/study/ws?participant=ID&step=N``: the teleoperation of tutorial or trial step ``N``
   (the station's protocol, :mod:`telecam.station.protocol`), which starts that step's trial.
@@ -32,6 +33,7 @@ from urllib.parse import urlsplit
 from fastapi import FastAPI, Request, WebSocket
 from fastapi.responses import FileResponse, JSONResponse
 
+from telecam.camera.settings import MODE_NAMES
 from telecam.errors import DataError, TelecamError
 from telecam.lab.web.config import StudyConfig
 from telecam.lab.web.desk import StepConflict, StudyDesk
@@ -125,7 +127,8 @@ def add_study_routes(app: FastAPI, station: Station, desk: StudyDesk) -> None:
 
     @app.get("/study/api/participants")
     async def participants() -> JSONResponse:
-        return JSONResponse({"design": desk.study.design, "participants": await asyncio.to_thread(desk.participants)})
+        rows = await asyncio.to_thread(desk.participants)
+        return JSONResponse({"design": desk.study.design, "names": MODE_NAMES, "participants": rows})
 
     @app.post("/study/api/submit")
     async def submit(request: Request) -> JSONResponse:

@@ -13,6 +13,9 @@
   const TAKEN_OVER = 4409;     // sessions.py: another tab of this participant took the video over
 
   function plural(n, word) { return `${n} ${word}${n === 1 ? "" : "s"}`; }
+  // Steps are numbered from 0 everywhere (the page, the server's log, the CSVs, the records' study_step);
+  // the index of the current step is also the number of steps done.
+  function stepText(index, total) { return `step ${index} · ${index} of ${total} done`; }
 
   function intro(state) {
     const k = state.trials_per_condition;
@@ -109,20 +112,27 @@
   function takenOver() {
     stopVideo();
     $("video").hidden = true;
-    $("page").replaceChildren(el("h2", { text: "Open in another window" }), el("p", { text: `Participant `
+    fill($("page"), el("h2", { text: "Open in another window" }), el("p", { text: `Participant `
       + `${participant}'s study went on in another tab or window, so this one stopped. Close it, or continue `
       + "here (the other one then stops)." }), button("Continue here", () => refresh()));
     $("page").dataset.kind = "taken-over";
   }
 
   // ---- pages ---------------------------------------------------------------------------------------
+  // Children of a node are given as a list in which null, undefined and false stand for "nothing here"
+  // (an optional note): present() is the one place that drops them (el() and fill() both use it), so no
+  // page prints a literal "null".
+  function present(children) { return children.filter((c) => c !== null && c !== undefined && c !== false); }
+
+  function fill(node, ...children) { node.replaceChildren(...present(children)); return node; }
+
   function el(tag, attrs, ...children) {
     const node = document.createElement(tag);
     for (const [k, v] of Object.entries(attrs || {})) {
       if (k === "text") node.textContent = v;
       else if (v !== null && v !== undefined && v !== false) node.setAttribute(k, v === true ? "" : v);
     }
-    node.append(...children.filter((c) => c !== null && c !== undefined));
+    node.append(...present(children));
     return node;
   }
 
@@ -149,11 +159,11 @@
     const step = state.step;
     const page = $("page");
     $("who").textContent = `participant ${state.participant} · ${state.design}`;
-    $("progress").textContent = state.finished ? "finished" : `step ${state.index + 1} of ${state.total}`;
+    $("progress").textContent = state.finished ? "finished" : stepText(state.index, state.total);
     const where = step.condition ? el("p", { class: "where", text: `Camera mode ${step.condition_number} of `
       + `${state.order.length}: ${step.name}` }) : null;
     const body = (PAGES[step.kind] || (() => []))(state, step, measures);
-    page.replaceChildren(where, ...body, el("p", { id: "error", class: "bad", hidden: true }));
+    fill(page, where, ...body, el("p", { id: "error", class: "bad", hidden: true }));
     page.dataset.kind = step.kind;
     page.dataset.index = String(state.index);
     const videoStep = step.kind === "tutorial" || step.kind === "trial";
@@ -212,7 +222,8 @@
     const complete = () => q.items.every((item) => form.elements[item.key].value !== "");
     next.disabled = true;
     form.addEventListener("change", () => { next.disabled = !complete(); });
-    return [el("h2", { text: q.title }), el("p", { text: "Please answer every statement." }), form, next];
+    return [el("h2", { text: q.title }), el("p", { class: "scale-note", text: q.instructions }),
+      el("p", { text: "Please answer every statement." }), form, next];
   }
 
   function demographics(fields) {
@@ -264,7 +275,7 @@
       location.search = q.toString();
     }, "go");
     const list = el("div", { id: "participants" });
-    $("page").replaceChildren(el("h2", { text: "New participant" }), el("p", { text: "The experimenter enters the "
+    fill($("page"), el("h2", { text: "New participant" }), el("p", { text: "The experimenter enters the "
       + "participant's ID (letters and a number, e.g. P07). An ID that began before resumes where it stopped." }),
       el("label", {}, el("span", { text: "Participant ID " }), input), go, list);
     call("participants").then((reply) => showParticipants(list, reply), (e) => showError(e.message));
@@ -273,16 +284,16 @@
   function showParticipants(box, reply) {
     // The experimenter's overview: who began, in which order, how far they got; a link continues.
     S.participants = reply.participants;
-    if (!reply.participants.length) { box.replaceChildren(el("p", { text: "No participant yet." })); return; }
+    if (!reply.participants.length) { fill(box, el("p", { text: "No participant yet." })); return; }
     const link = (id) => {
       const q = new URLSearchParams({ participant: id });
       if (token) q.set("token", token);
       return el("a", { href: `/study?${q}`, text: id });
     };
     const rows = reply.participants.map((p) => el("tr", { "data-participant": p.participant },
-      el("td", {}, link(p.participant)), el("td", { text: p.order.join(" > ") }),
-      el("td", { text: p.finished ? "finished" : `step ${p.progress + 1} of ${p.steps}: ${p.next_kind}` })));
-    box.replaceChildren(el("h2", { text: `Participants of ${reply.design}` }), el("table", { class: "keys" },
+      el("td", {}, link(p.participant)), el("td", { text: p.order.map((c) => reply.names[c] || c).join(" > ") }),
+      el("td", { text: p.finished ? "finished" : `${stepText(p.progress, p.steps)}: ${p.next_kind}` })));
+    fill(box, el("h2", { text: `Participants of ${reply.design}` }), el("table", { class: "keys" },
       el("thead", {}, el("tr", {}, ...["ID", "order", "where"].map((h) => el("th", { text: h })))),
       el("tbody", {}, ...rows)));
   }
@@ -294,7 +305,7 @@
     try {
       render(await call("begin", { participant }));
     } catch (e) {
-      $("page").replaceChildren(el("h2", { text: "Cannot start" }), el("p", { id: "error", class: "bad",
+      fill($("page"), el("h2", { text: "Cannot start" }), el("p", { id: "error", class: "bad",
         text: e.message }));
       S.errors.push(e.message);
     }
