@@ -40,7 +40,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("station-bench", help="frames/s in a Chromium tab and the input-to-frame delay")
     add_config_flags(p, BenchSettings)
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.add_argument("--screenshots", metavar="DIR", help="instead: save screenshots of the page (for the docs) to DIR")
+    p.add_argument(
+        "--screenshots", metavar="DIR", help="instead: save screenshots of the page and the study pages to DIR"
+    )
     p.set_defaults(func=cmd_station_bench)
 
 
@@ -99,6 +101,7 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 def cmd_station_bench(args: argparse.Namespace) -> int:
     from telecam.cli.fields import config_kwargs
+    from telecam.lab.web.screenshots import take_study_screenshots
     from telecam.station.bench import BenchSettings, format_result, run_bench
     from telecam.station.screenshots import take_screenshots
 
@@ -110,8 +113,9 @@ def cmd_station_bench(args: argparse.Namespace) -> int:
     warmup = 8.0 if args.trainer else 2.0  # with the trainer: its first round under way first
     settings = BenchSettings(**config_kwargs(BenchSettings, args), warmup_s=warmup)
     if args.screenshots:
-        for path in take_screenshots(settings, args.screenshots):
-            print(path)
+        for take in (take_screenshots, take_study_screenshots):
+            for path in take(settings, args.screenshots):
+                print(path)
         return 0
     result = run_bench(settings)
     print(json.dumps(result) if args.json else format_result(result))

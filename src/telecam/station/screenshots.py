@@ -46,7 +46,8 @@ def _drive_to(page: Any, goal: NDArray[np.float64], speed: float, rounds: int = 
 
 def take_screenshots(settings: BenchSettings, out: str | Path) -> list[Path]:
     """Screenshots of the page for the docs: the gripper driven over the red cube by keyboard, a
-    view request (assist mode), then the pick (the final action) and its outcome."""
+    view request (assist mode), the arrow at the gripper while ``Shift`` + ``S`` is held (the
+    video only), then the pick (the final action) and its outcome."""
     from playwright.sync_api import sync_playwright
 
     from telecam.sim.constants import CUBE_HALF, TABLE_TOP_Z
@@ -67,11 +68,19 @@ def take_screenshots(settings: BenchSettings, out: str | Path) -> list[Path]:
             )
             speed = StationConfig.gripper_speed
             _drive_to(page, np.array([red.x, red.y, TABLE_TOP_Z + CUBE_HALF + 0.06]), speed)
+            page.wait_for_function("window.telecam.status.gripper.stationary", timeout=10_000)  # else refused
             page.keyboard.press("KeyV")  # ask the model for a view
             page.wait_for_function("window.telecam.predictions.length > 0", timeout=10_000)
             page.wait_for_timeout(2500)
             shots.append(out / "station-view-request.png")
             page.screenshot(path=str(shots[-1]))
+            page.keyboard.down("Shift")  # the arrow at the gripper shows where the held key moves it
+            page.keyboard.down("KeyS")
+            page.wait_for_timeout(400)
+            shots.append(out / "station-arrows.png")
+            page.screenshot(path=str(shots[-1]), clip={"x": 0, "y": 0, "width": 1320, "height": 800})
+            page.keyboard.up("KeyS")
+            page.keyboard.up("Shift")
             _drive_to(page, np.array([red.x, red.y, TABLE_TOP_Z + CUBE_HALF]), speed)
             page.keyboard.press("Space")  # the final action: the pick
             page.wait_for_function("window.telecam.recorded.length > 0", timeout=10_000)

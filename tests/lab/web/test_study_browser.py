@@ -274,6 +274,8 @@ def test_without_an_id_the_page_asks_the_experimenter_for_one(browser, server) -
         listed.nth(0).locator("a").get_attribute("href")
         == f"/study?participant={progress.participant[0]}&token={TOKEN}"
     )
+    link = listed.nth(0).locator("a")
+    assert link.evaluate("(a) => getComputedStyle(a).color") == "rgb(90, 169, 255)"  # the accent: light on dark
     for typed, shown in (("Anna", "use letters followed by a number"), ("P11", "Welcome")):
         page.goto(f"{server.base}/study?token={TOKEN}")
         page.fill("#participant", typed)
