@@ -132,7 +132,7 @@ def test_the_prediction_list_shows_rank_and_confidence_and_n_is_offered(page) ->
     assert (first["rank"], first["alternatives"], first["score"]) == (1, 3, 0.02)
     row = page.locator("#predictions li").first
     assert "#1 of 3" in row.inner_text() and "57%" in row.inner_text()  # 0.02 : 0.01 : 0.005 in odds
-    assert "raw score 0.0200" in str(row.get_attribute("title"))
+    assert "the model's score 0.0200" in str(row.get_attribute("title"))
     notice(page, "N: next view, 2 more")
     page.keyboard.press("KeyN")
     notice(page, "view 2 of 3 · N: next view, 1 more")

@@ -155,7 +155,7 @@ class Outcome(Outbound):
 
 class Prediction(Outbound):
     """A flight the camera mode planned (``why``: ``request`` or ``alternative``) to ``theta``,
-    ``phi`` (deg); with the model's ``version`` and raw ``score`` (in ``[0, 1]``) where a model
+    ``phi`` (deg); with the model's ``version`` and ``score`` (in ``[0, 1]``, unrounded) where a model
     chose it, which of how many ``alternatives`` it is (``index``, from 0; ``rank`` from 1) and its
     ``confidence``, the share of the model's confidence among the alternatives
     (:func:`~telecam.camera.alternatives.relative_confidence`, in ``[0, 1]``)."""

@@ -51,7 +51,7 @@ def attempt_meta(
 ) -> dict[str, Any]:
     """A station record's ``meta``: ``source``, ``camera_mode``, ``session`` (id prefix), ``trial``,
     and, when the attempt flew to a model's view, ``model_version``, ``predicted`` ``[theta, phi]`` deg
-    and ``predicted_score`` (the model's raw score of that view, ``None`` for a mode without a model);
+    and ``predicted_score`` (the model's score of that view, 0..1, ``None`` for a mode without a model);
     ``study``: what a study session adds (``study``, ``participant``, ``study_step``, ``study_kind``).
 
     >>> flown = Prediction(why="request", mode="auto", theta=40.0, phi=10.0, version=3, score=0.9)

@@ -206,7 +206,7 @@
       : ` · ${(100 * m.confidence).toFixed(0)}%`;
     li.textContent = `${who}: θ ${m.theta.toFixed(0)}°, φ ${m.phi.toFixed(0)}°${rank}${share}`;
     if (m.score !== null) {
-      li.title = `the model's raw score ${m.score.toPrecision(3)}; the % is this view's share of the model's `
+      li.title = `the model's score ${m.score.toPrecision(3)} (0..1); the % is this view's share of the model's `
         + `confidence among the ${m.alternatives} alternatives`;
     }
     if ($("predictions")) $("predictions").prepend(li);
