@@ -99,3 +99,15 @@ def test_the_shared_study_parts_and_the_lab_import_nothing_simulated() -> None:
     shared = [m for m in GRAPH if m.startswith(("telecam.study.", "telecam.lab")) and ".simulated" not in m]
     bad = {(m, d) for m in shared for d in GRAPH[m] if d.startswith("telecam.study.simulated")}
     assert bad == set()
+
+
+@pytest.mark.parametrize(("part", "above"), [
+    ("telecam.robots", ("telecam.camera", "telecam.station", "telecam.study", "telecam.lab", "telecam.cli")),
+    ("telecam.sim", ("telecam.robots",)),
+])  # fmt: skip
+def test_the_robots_sit_between_the_simulation_and_the_camera(part: str, above: tuple[str, ...]) -> None:
+    """The hardware bridge (robots) may use the simulation; the camera and the station may use it."""
+    bad = {(m, d) for m, deps in GRAPH.items() if m == part or m.startswith(part + ".") for d in deps
+           if any(d == a or d.startswith(a + ".") for a in above)}  # fmt: skip
+    assert bad == set()
+    assert any(m.startswith(part + ".") for m in GRAPH)

@@ -14,6 +14,7 @@ __all__ = [
     "CommandError",
     "ConfigError",
     "DataError",
+    "RobotError",
     "TelecamError",
     "UnknownChoiceError",
 ]
@@ -63,3 +64,8 @@ class DataError(TelecamError, ValueError):
 
 class CommandError(TelecamError, ValueError):
     """A control command (gripper or camera) is malformed or not finite."""
+
+
+class RobotError(TelecamError, RuntimeError):
+    """The robots or their camera cannot do what was asked: a connection that failed or was lost,
+    a protective or emergency stop, a video device that stopped (:mod:`telecam.robots`)."""

@@ -1,0 +1,77 @@
+"""``telecam serve --robot ...``: the real CLI, each way it cannot reach the robots ending in one line."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+from telecam.cli import main
+from tests.robots.fakes import FakeRTDE
+
+UR = ["serve", "--robot", "ur", "--gripper-ip", "10.0.0.16", "--camera-ip", "10.0.0.10"]
+
+
+def _error(capsys: pytest.CaptureFixture[str], argv: list[str]) -> str:
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    return err
+
+
+@pytest.fixture
+def video(tmp_path: Path) -> str:
+    """A one-frame video file (stands in for the camera's device)."""
+    av = pytest.importorskip("av")
+    import numpy as np
+
+    path = tmp_path / "one.mp4"
+    with av.open(str(path), "w") as out:
+        s = out.add_stream("mpeg4", rate=10)
+        s.width, s.height, s.pix_fmt = 32, 32, "yuv420p"
+        out.mux(s.encode(av.VideoFrame.from_ndarray(np.zeros((32, 32, 3), np.uint8), format="rgb24")))
+        out.mux(s.encode(None))
+    return str(path)
+
+
+def test_missing_and_misplaced_flags(capsys: pytest.CaptureFixture[str]) -> None:
+    assert "robot: --robot ur needs --camera-ip, --video" in _error(
+        capsys, ["serve", "--robot", "ur", "--gripper-ip", "A"]
+    )
+    assert "robot: --gripper-ip need --robot ur" in _error(capsys, ["serve", "--gripper-ip", "A"])
+    assert "a study (--study) runs on the simulation" in _error(
+        capsys, [*UR, "--video", "/dev/video0", "--study", "study1"]
+    )
+
+
+def test_a_missing_video_device(capsys: pytest.CaptureFixture[str]) -> None:
+    assert "video: cannot open '/dev/video97'" in _error(capsys, [*UR, "--video", "/dev/video97"])
+
+
+def test_without_the_ur_rtde_package(capsys: pytest.CaptureFixture[str], monkeypatch, video: str) -> None:
+    monkeypatch.setitem(sys.modules, "rtde_control", None)
+    err = _error(capsys, [*UR, "--video", video])
+    assert "robot: --robot ur needs the ur-rtde package: .venv/bin/pip install -e '.[robots]'" in err
+
+
+def test_without_the_robots(capsys: pytest.CaptureFixture[str], monkeypatch, video: str) -> None:
+    def refused(host: str, rate: float) -> tuple:
+        raise RuntimeError(f"Error: Could not connect to: {host} at 30004, verify the IP")
+
+    monkeypatch.setattr("telecam.robots.ur.rtde_connect", refused)
+    err = _error(capsys, [*UR, "--video", video])
+    assert "robot: cannot connect to the gripper arm (UR16e at 10.0.0.16): Error: Could not connect" in err
+
+
+def test_the_fakes_connect_and_the_bridge_opens(video: str) -> None:
+    from telecam.robots.config import RobotConfig, open_bridge
+
+    fake = FakeRTDE()
+    config = RobotConfig("ur", "10.0.0.16", "10.0.0.10", video)
+    bridge = open_bridge(config, width=32, height=32, fps=10.0, connect=fake)
+    assert bridge is not None and sorted(fake.arms) == ["10.0.0.10", "10.0.0.16"]
+    assert bridge.video is not None and bridge.video.read().image.shape == (32, 32, 3)
+    bridge.close()
+    assert all(("disconnect", ()) in arm.calls for arm in fake.arms.values())
+    assert open_bridge(RobotConfig(), width=32, height=32, fps=10.0) is None
