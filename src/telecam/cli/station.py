@@ -12,6 +12,7 @@ from telecam.errors import ConfigError, DataError
 
 if TYPE_CHECKING:
     from telecam.lab.web.config import StudyConfig
+    from telecam.robots.config import RobotConfig
     from telecam.station.config import StationConfig
 
 __all__ = ["register"]
@@ -21,12 +22,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     from telecam.cli.fields import add_config_flags
     from telecam.lab.web.config import StudyConfig
     from telecam.model.precision import DEVICES, PRECISIONS
+    from telecam.robots.config import RobotConfig
     from telecam.station.bench import BenchSettings
     from telecam.station.config import StationConfig
 
     p = sub.add_parser("serve", help="the telemanipulation station in the browser (simulation, recording, learning)")
     add_config_flags(p, StationConfig, choices={"precision": PRECISIONS, "device": DEVICES})
     add_config_flags(p, StudyConfig)
+    add_config_flags(p, RobotConfig)
     p.set_defaults(func=cmd_serve)
 
     p = sub.add_parser("export", help="write a station database's records as telecam-sequence v1 JSONL (or LeRobot)")
@@ -47,19 +50,40 @@ def register(sub: argparse._SubParsersAction) -> None:
 def cmd_serve(args: argparse.Namespace) -> int:
     from telecam.cli.fields import config_kwargs
     from telecam.lab.web.config import StudyConfig
+    from telecam.robots.config import RobotConfig
     from telecam.station.config import StationConfig
-    from telecam.station.server import serve
 
     token = secrets.token_urlsafe(32) if args.token == "auto" else args.token
     station = config_kwargs(StationConfig, args)
     config = StationConfig(**{**station, "token": token, "train": args.train and args.design is None})
+    robots = RobotConfig(**config_kwargs(RobotConfig, args))
+    if args.design is not None and robots.robot != "sim":
+        raise ConfigError("station: a study (--study) runs on the simulation; --robot ur serves the free station")
     if args.design is not None:  # a study serves a fixed model, as in the paper: no online training
         return _serve_study(config, StudyConfig(**config_kwargs(StudyConfig, args), seed=args.seed))
     for name in ("participant", "trials", "conditions"):
         if getattr(args, name) is not None:
             flag = name if name == "participant" else f"study_{name}"
             raise ConfigError(f"station: {flag} needs a study (--study study1|study2)")
-    return serve(config)
+    return _serve_on(config, robots)
+
+
+def _serve_on(config: StationConfig, robots: RobotConfig) -> int:
+    """``telecam serve`` on the simulation or (``--robot ur``) the robots: one session drives them."""
+    from telecam.robots.config import open_bridge
+    from telecam.station.server import serve
+
+    if robots.robot == "sim":
+        return serve(config)
+    config = replace(config, max_sessions=1)
+    bridge = open_bridge(robots, width=config.width, height=config.height, fps=config.fps)
+    print(f"telecam station: on the robots (gripper arm {robots.gripper_ip}, camera arm {robots.camera_ip}, "
+          f"video {robots.video}, servo {robots.servo}); one session at a time")  # fmt: skip
+    try:
+        return serve(config, robot=bridge)
+    finally:
+        if bridge is not None:
+            bridge.close()
 
 
 def _serve_study(config: StationConfig, study: StudyConfig) -> int:

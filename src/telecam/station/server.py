@@ -13,6 +13,7 @@ import uvicorn
 
 from telecam.errors import ConfigError
 from telecam.lifecycle.default_model import reproduce_command
+from telecam.robots.bridge import RobotBridge
 from telecam.station.app import create_app
 from telecam.station.config import StationConfig
 from telecam.station.extensions import Extension
@@ -73,13 +74,15 @@ def serve(
     say: Callable[[str], None] = _say,
     parts: Parts | None = None,
     fixed_model: bool = False,
+    robot: RobotBridge | None = None,
 ) -> int:
     """Run the station until interrupted (the ``telecam serve`` command); returns an exit code.
-    ``parts``: the extensions to serve beside it; ``fixed_model``: its model never swaps."""
+    ``parts``: the extensions to serve beside it; ``fixed_model``: its model never swaps;
+    ``robot``: the hardware bridge (``None``: the simulation), closed when the station stops."""
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
     port = config.port or free_port(config.host)
     check_port(config.host, port)  # before the model is loaded (or made: minutes)
-    station = Station.from_config(config, say=say, fixed_model=fixed_model)
+    station = Station.from_config(config, say=say, fixed_model=fixed_model, robot=robot)
     extensions = parts(station) if parts is not None else ()
     training = f"on (swap every {config.swap_every} records)" if station.trainer is not None else "off"
     say(f"telecam station: {station_url(config, port)}")

@@ -25,6 +25,7 @@ from telecam.lifecycle.supervisor import OnlineTrainer
 from telecam.lifecycle.trainer import TrainerSettings, latest_checkpoint, next_version
 from telecam.model.api import Predictor
 from telecam.model.config import ModelConfig
+from telecam.robots.bridge import RobotBridge
 from telecam.station.config import StationConfig
 from telecam.station.extensions import Extension
 from telecam.station.outbound import Error, ModelSwap, Recorded
@@ -46,7 +47,9 @@ class Station:
     """See the module docstring. ``model_config``: the serving model's configuration (what the
     trainer trains); ``base_data``: JSONL records the trainer learns from besides the database;
     ``fixed_model``: the serving model never swaps (a study with people serves one model, as in
-    the paper). Parts served beside the station's own sessions join with :meth:`extend`."""
+    the paper); ``robot``: the hardware bridge its sessions drive (``None``: the simulation; one
+    session at a time, closed with the station). Parts served beside the station's own sessions
+    join with :meth:`extend`."""
 
     def __init__(
         self,
@@ -58,8 +61,10 @@ class Station:
         base_data: Path | None = None,
         model_dir: Path | None = None,
         fixed_model: bool = False,
+        robot: RobotBridge | None = None,
     ) -> None:
         self.config = config
+        self.robot = robot
         self.model_dir = model_dir
         self.run_id = secrets.token_hex(3)
         self.store = SequenceStore(config.db)
@@ -92,7 +97,9 @@ class Station:
         self._started = False
 
     @classmethod
-    def from_config(cls, config: StationConfig, *, say: Any = print, fixed_model: bool = False) -> Station:
+    def from_config(
+        cls, config: StationConfig, *, say: Any = print, fixed_model: bool = False, robot: RobotBridge | None = None
+    ) -> Station:
         """Load the serving model (``config.model``, or the default model, made on first use)."""
         from telecam.lifecycle.default_model import DEMONSTRATIONS_FILE, ensure_default_model
 
@@ -105,7 +112,7 @@ class Station:
         predictor, version = load_predictor(folder, config.precision, config.device)
         mcfg = getattr(predictor, "config", None)
         return cls(config, predictor, version, model_config=mcfg, base_data=base, model_dir=folder,
-                   fixed_model=fixed_model)  # fmt: skip
+                   fixed_model=fixed_model, robot=robot)  # fmt: skip
 
     def extend(self, part: Extension) -> None:
         """Run ``part`` with the station (see :mod:`telecam.station.extensions`; once, however often given)."""
@@ -140,6 +147,8 @@ class Station:
         self._writer.shutdown(wait=True)
         self.unsaved.spill()  # what the database still refuses goes to a file beside it, never lost
         self.store.close()
+        if self.robot is not None:
+            self.robot.close()
 
     # -- sessions ---------------------------------------------------------------------------------------
     def _new_handle(self, sid: str) -> SessionHandle:
@@ -147,7 +156,7 @@ class Station:
 
         def build(outbox: Outbox, seed: int) -> Session:
             return Session(sid, self.config, self.serving, record=lambda r: self.record(r, outbox), post=outbox.post,
-                           run_id=self.run_id, seed=seed)  # fmt: skip
+                           run_id=self.run_id, seed=seed, robot=self.robot)  # fmt: skip
 
         return new_handle(self.config, build, self._sessions_made)
 
