@@ -73,7 +73,7 @@ class RobotHarness(Harness):
             for _ in range(round(seconds / FRAME_S)):
                 self.clock.now += FRAME_S
                 self.session.step(FRAME_S)
-                if self.session.halted is not None:
+                if self.session.robot.halted is not None:
                     return trace
                 frame = self.session.render()
                 if frame is not None:

@@ -52,7 +52,7 @@ def simulated() -> tuple[MujocoRobot, RobotHarness, Trace]:
 def test_the_session_streams_servoJ_at_the_controller_rate_with_the_named_settings(recorded) -> None:
     fake, bridge, h, trace = recorded
     assert fake.rates == [E_SERIES_RATE_HZ, E_SERIES_RATE_HZ]
-    assert len(h.records) == 1 and h.session.halted is None  # the pick attempt was recorded
+    assert len(h.records) == 1 and h.session.robot.halted is None  # the pick attempt was recorded
     span = trace.times[-1] - trace.times[0]
     for host in HOSTS.values():
         arm = fake.arms[host]
@@ -108,7 +108,7 @@ def test_the_mujoco_robot_executes_the_stream_as_the_session_moved(simulated) ->
 def test_a_fault_mid_session_stops_both_arms_and_the_station_says_so(arm, fault, said) -> None:
     fake, bridge, h, _ = ur_session(**{HOSTS[arm]: fault})
     s = h.session
-    assert s.halted is not None and said in s.halted and "both arms stopped" in s.halted
+    assert s.robot.halted is not None and said in s.robot.halted and "both arms stopped" in s.robot.halted
     (error,) = [m for m in h.messages if m.get("type") == "error"]
     assert said in error["message"] and "\n" not in error["message"]
     for host in HOSTS.values():
@@ -196,3 +196,19 @@ def test_the_sim_video_is_the_camera_on_the_mujoco_robots_flange() -> None:
         assert frame.t == pytest.approx(robot.state().t)
     finally:
         video.close()
+
+
+def test_a_camera_that_stops_halts_the_session_in_one_line() -> None:
+    class DeadVideo(FakeVideo):
+        def read(self):
+            raise RobotError("video: '/dev/video0' stopped giving frames (Input/output error)")
+
+    fake = FakeRTDE()
+    bridge = RobotBridge(URRobot(HOSTS, connect=fake), DeadVideo(64, 36), threaded=False)
+    with RobotHarness(bridge) as h:
+        assert h.session.render() is None
+        assert h.session.render() is None
+        assert h.session.robot.halted is not None and "stopped giving frames" in h.session.robot.halted
+    (error,) = h.of_type("error")
+    assert error["message"].endswith("; the session is stopped")
+    assert all(("servoStop", (10.0,)) in arm.calls for arm in fake.arms.values())  # both arms stopped

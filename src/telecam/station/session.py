@@ -41,7 +41,7 @@ from numpy.typing import NDArray
 from telecam.camera.log import CameraSummary
 from telecam.camera.settings import MODES
 from telecam.data.record import ControlSequence
-from telecam.errors import RobotError, TelecamError, UnknownChoiceError
+from telecam.errors import TelecamError, UnknownChoiceError
 from telecam.geometry.spherical import Viewpoint
 from telecam.lifecycle.serving import ServingModel, VersionedPredictor
 from telecam.robots.bridge import RobotBridge
@@ -52,9 +52,10 @@ from telecam.station.camera_link import CameraLink
 from telecam.station.config import StationConfig
 from telecam.station.control import AlternatingControl, Owner
 from telecam.station.inbox import Inbox
-from telecam.station.outbound import Error, Rejected, TrialStart
+from telecam.station.outbound import Rejected, TrialStart
 from telecam.station.protocol import Control, Message, NextView, Request, Reset, Toggle
 from telecam.station.reports import attempt_meta, outcome_message, status_message
+from telecam.station.robot_link import RobotLink
 from telecam.station.rules import FreePlay, TrialRules
 
 __all__ = ["Session"]
@@ -74,9 +75,7 @@ class Session:
     ``record``: called with each finished attempt's record (the station commits it).
     ``post``: sends a JSON-ready message to the page (``key`` for replaceable ones).
     ``rules``: how the trials go (``None``: :class:`~telecam.station.rules.FreePlay`).
-    ``robot``: the hardware bridge (:mod:`telecam.robots`; ``None``: the simulation is the robot):
-    the workplace has the two arms, the robot follows it, the frames are the bridge's; a fault of
-    the robot stops both arms and the session (the page is told).
+    ``robot``: the hardware bridge (``None``: the simulation is the robot; :mod:`~telecam.station.robot_link`).
     """
 
     def __init__(
@@ -94,9 +93,7 @@ class Session:
         robot: RobotBridge | None = None,
     ) -> None:
         self.id = sid
-        self.robot = robot
-        self.halted: str | None = None
-        """Why the session stopped for good (the robot's fault), or ``None``."""
+        self.robot = RobotLink(robot, sid=sid, post=post)
         self.config = config
         self.serving = serving
         self.predictor = VersionedPredictor(serving)
@@ -185,20 +182,20 @@ class Session:
         if pending is not None:
             self.rules = pending
             self.task, self.mode = pending.task or self.task, pending.mode or self.mode
-        self.wp = self._new_workplace(self.task)
+        self.wp = self.robot.workplace(self.task, self.config)
         self._new_camera()
         self._start_trial()
 
     def close(self) -> None:
-        if self.robot is not None and self.halted is None:
-            self.robot.halt(f"session {self.id[:8]} closed")
+        self.robot.close()
         if self.wp is not None:
             self.wp.close()
             self.wp = None
 
     def step(self, elapsed: float) -> None:
-        """Apply the queued messages, then advance the simulation by ``elapsed`` wall-clock seconds."""
-        if self.halted is not None:
+        """Apply the queued messages, then advance the simulation by ``elapsed`` wall-clock seconds
+        (none once the robot halted the session)."""
+        if self.robot.halted is not None:
             return
         batch = self._inbox.take()
         if batch.rules is not None:
@@ -225,16 +222,14 @@ class Session:
         self._arbitrate()
         try:
             self._advance(dt)
+            self.robot.follow(self.workplace)
         except TelecamError as e:
             self.reject(str(e))
-        self._follow()
         self.control.measure(self.workplace.gripper().position, dt)
 
     def render(self) -> NDArray[np.uint8] | None:
         """The operator's frame ``(height, width, 3)``, or ``None`` while it is masked."""
-        if self.masked:
-            return None
-        return self.workplace.render() if self.robot is None else self.robot.frame(self.workplace)
+        return None if self.masked else self.robot.frame(self.workplace)
 
     def reject(self, reason: str) -> None:
         """Tell the page (and the log) that something it asked for was refused."""
@@ -277,32 +272,11 @@ class Session:
         if task is not None and task != self.task:
             self.workplace.close()
             self.task = task
-            self.wp = self._new_workplace(task)
+            self.wp = self.robot.workplace(task, self.config)
         if mode is not None and mode != self.mode:
             self.mode = mode
             self._new_camera()
         self._start_trial()
-
-    def _new_workplace(self, task: str) -> Workplace:
-        if self.robot is None:
-            return Workplace(task, width=self.config.width, height=self.config.height)
-        return Workplace(task, width=self.config.width, height=self.config.height, rig=self.robot.rig)
-
-    def _follow(self, start: bool = False) -> None:
-        """The robot follows the workplace (``start``: a trial's start posture); a fault halts the session."""
-        if self.robot is None:
-            return
-        try:
-            if start:
-                self.robot.start_trial(self.workplace)
-            else:
-                self.robot.follow(self.workplace)
-        except RobotError as e:
-            self.halted = str(e)
-            log.error("session %s: halted: %s", self.id[:8], e)
-            self._post(Error(message=f"{e}; the session is stopped").dump(), None)
-        except TelecamError as e:
-            self.reject(str(e))
 
     def _new_camera(self) -> None:
         self.camera = CameraLink(self.mode, predictor=self.predictor, rng=self._rng, post=self._post,
@@ -310,7 +284,7 @@ class Session:
 
     def _start_trial(self) -> None:
         self.rules.lay_out(self.workplace, self._rng)
-        self._follow(start=True)
+        self.robot.start(self.workplace)
         self.link.reset()
         self.control.owner, self._request, self._next = None, False, False
         self.control.forget_motion()
