@@ -27,6 +27,8 @@ class FakeArm:
     """Lose the connection after this many servo commands (``None``: never)."""
     stop_after: int | None = None
     """Go into a protective stop after this many servo commands."""
+    raise_after: int | None = None
+    """Raise (as ur_rtde does when the script dies mid-call) on the servo command after this many."""
 
     def servos(self, name: str = "servoJ") -> list[tuple[Any, ...]]:
         return [args for n, args in self.calls if n == name]
@@ -51,7 +53,9 @@ class FakeControl:
         self._call("setTcp", pose)
 
     def _servo(self, name: str, target: list[float], *args: float) -> bool:
-        if not self.arm.connected:
+        if not self.arm.connected or (
+            self.arm.raise_after is not None and len(self.arm.stamps) >= self.arm.raise_after
+        ):
             raise RuntimeError("RTDE control script is not running!")
         self._call(name, list(target), *args)
         self.arm.stamps.append(time.perf_counter())

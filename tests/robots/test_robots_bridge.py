@@ -104,6 +104,7 @@ def test_the_mujoco_robot_executes_the_stream_as_the_session_moved(simulated) ->
 @pytest.mark.parametrize(("arm", "fault", "said"), [
     ("camera", {"lose_after": 600}, "lost its connection"),
     ("gripper", {"stop_after": 600}, "in a protective stop"),
+    ("camera", {"raise_after": 600}, "failed to take the servo command (RTDE control script is not running!)"),
 ])  # fmt: skip
 def test_a_fault_mid_session_stops_both_arms_and_the_station_says_so(arm, fault, said) -> None:
     fake, bridge, h, _ = ur_session(**{HOSTS[arm]: fault})
@@ -115,7 +116,7 @@ def test_a_fault_mid_session_stops_both_arms_and_the_station_says_so(arm, fault,
         other = fake.arms[host]
         if other.connected:
             assert other.calls[-1][0] == "servoStop" or ("servoStop", (10.0,)) in other.calls
-        assert len(other.servos()) <= 600  # nothing streamed after the fault
+        assert len(other.servos()) <= 601  # nothing after the period of the fault
     sent = bridge.sent
     s.step(0.1)  # the halted session steps no more
     assert bridge.sent == sent and h.records == []

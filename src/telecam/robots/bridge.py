@@ -129,6 +129,12 @@ class RobotBridge:
                 self._send()
             except RobotError:
                 break  # told by the next follow()
+            except Exception as e:  # never a silent end of the stream: a fault like any other
+                log.exception("the servo stream failed")
+                self._fault = f"robot: the servo stream failed ({type(e).__name__}: {e}); both arms stopped"
+                with contextlib.suppress(Exception):
+                    self.robot.stop(self._fault)
+                break
             deadline += period
             pause = deadline - time.perf_counter()
             if pause > 0:

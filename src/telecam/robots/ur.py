@@ -128,11 +128,14 @@ class URRobot:
         dt = 1.0 / self.rate_hz
         for arm in ARMS:
             control, q = self.control[arm], targets.of(arm)
-            control.kickWatchdog()
-            if self.servo_mode == "joint":
-                ok = control.servoJ(q.tolist(), 0.0, 0.0, dt, self.lookahead_s, self.gain)
-            else:
-                ok = control.servoL(self._flange(arm, q), 0.0, 0.0, dt, self.lookahead_s, self.gain)
+            try:
+                control.kickWatchdog()
+                if self.servo_mode == "joint":
+                    ok = control.servoJ(q.tolist(), 0.0, 0.0, dt, self.lookahead_s, self.gain)
+                else:
+                    ok = control.servoL(self._flange(arm, q), 0.0, 0.0, dt, self.lookahead_s, self.gain)
+            except (RuntimeError, OSError) as e:  # the connection went during the call
+                self._fail(f"the {self._who(arm)} failed to take the servo command ({reason_of(e)})")
             if ok is False:
                 self._fail(f"the {self._who(arm)} refused the servo command")
 
