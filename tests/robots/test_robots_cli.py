@@ -40,6 +40,7 @@ def test_missing_and_misplaced_flags(capsys: pytest.CaptureFixture[str]) -> None
         capsys, ["serve", "--robot", "ur", "--gripper-ip", "A"]
     )
     assert "robot: --gripper-ip need --robot ur" in _error(capsys, ["serve", "--gripper-ip", "A"])
+    assert "robot: --servo need --robot ur" in _error(capsys, ["serve", "--servo", "pose"])
     assert "a study (--study) runs on the simulation" in _error(
         capsys, [*UR, "--video", "/dev/video0", "--study", "study1"]
     )

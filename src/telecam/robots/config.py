@@ -62,6 +62,7 @@ class RobotConfig:
                 raise ConfigError(f"robot: --gripper-ip and --camera-ip are the same ({self.gripper_ip}); one arm each")
         else:
             given = [flag for flag, value in hardware.items() if value is not None]
+            given += ["--servo"] if self.servo != "joint" else []
             if given:
                 raise ConfigError(f"robot: {', '.join(given)} need --robot ur (the simulation has its own)")
 
