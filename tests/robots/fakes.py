@@ -22,13 +22,33 @@ class FakeArm:
     stamps: list[float] = field(default_factory=list)
     """``time.perf_counter()`` at each servo command."""
     connected: bool = True
-    protective_stop: bool = False
+    safety_bits: int = 0b1
+    """RTDE's ``safety_status_bits`` now (bit 0: normal mode)."""
+    script_running: bool = True
     lose_after: int | None = None
     """Lose the connection after this many servo commands (``None``: never)."""
     stop_after: int | None = None
-    """Go into a protective stop after this many servo commands."""
+    """Go into a safety stop (``stop_bits``) after this many servo commands."""
+    stop_bits: int = 0b100
+    """The safety status bits of that stop (bit 2: a protective stop)."""
     raise_after: int | None = None
     """Raise (as ur_rtde does when the script dies mid-call) on the servo command after this many."""
+    move_s: float = 0.0
+    """Seconds a ``moveJ`` takes (blocking, or in the background when asynchronous)."""
+    stuck: bool = False
+    """A ``moveJ`` ends where the arm was (a move that did not get there)."""
+    watchdog_s: float | None = None
+    """Once ``setWatchdog`` was called: the script stops when no command comes for this long
+    (the robot's is 1 / 10 Hz; looser here, for a loaded test machine). ``None``: never."""
+    moving: tuple[list[float], float] | None = None
+    """An asynchronous move: its target and when it ends (``time.perf_counter()``)."""
+    last_input: float | None = None
+    """When the last command came, once the watchdog is set."""
+
+    def settle(self) -> None:
+        """An asynchronous move that has run its time ends at its target."""
+        if self.moving is not None and time.perf_counter() >= self.moving[1]:
+            self.q, self.moving = self.moving[0], None
 
     def servos(self, name: str = "servoJ") -> list[tuple[Any, ...]]:
         return [args for n, args in self.calls if n == name]
@@ -41,13 +61,28 @@ class FakeControl:
         self.arm = arm
 
     def _call(self, name: str, *args: Any) -> None:
-        self.arm.calls.append((name, args))
+        """A command: recorded, and heard by the watchdog (which may have fired since the last one)."""
+        arm, now = self.arm, time.perf_counter()
+        if arm.watchdog_s is not None and arm.last_input is not None and now - arm.last_input > arm.watchdog_s:
+            arm.script_running, arm.moving = False, None
+        if arm.last_input is not None or name == "setWatchdog":
+            arm.last_input = now
+        arm.calls.append((name, args))
 
     def setWatchdog(self, min_frequency: float) -> None:
         self._call("setWatchdog", min_frequency)
 
-    def kickWatchdog(self) -> None:
+    def kickWatchdog(self) -> bool:
         self._call("kickWatchdog")
+        return self.arm.script_running
+
+    def isProgramRunning(self) -> bool:
+        return self.arm.script_running
+
+    def reuploadScript(self) -> bool:
+        self._call("reuploadScript")
+        self.arm.script_running, self.arm.last_input = True, None  # the script's watchdog is gone with it
+        return True
 
     def setTcp(self, pose: list[float]) -> None:
         self._call("setTcp", pose)
@@ -58,12 +93,14 @@ class FakeControl:
         ):
             raise RuntimeError("RTDE control script is not running!")
         self._call(name, list(target), *args)
+        if not self.arm.script_running:
+            return False
         self.arm.stamps.append(time.perf_counter())
         n = len(self.arm.servos(name))
         if self.arm.lose_after is not None and n >= self.arm.lose_after:
             self.arm.connected = False
         if self.arm.stop_after is not None and n >= self.arm.stop_after:
-            self.arm.protective_stop = True
+            self.arm.safety_bits = self.arm.stop_bits
         if name == "servoJ":
             self.arm.q = list(target)
         return True
@@ -74,14 +111,30 @@ class FakeControl:
     def servoL(self, pose: list[float], speed: float, acc: float, time: float, lookahead: float, gain: float) -> bool:
         return self._servo("servoL", pose, speed, acc, time, lookahead, gain)
 
-    def moveJ(self, q: list[float], speed: float, acceleration: float) -> bool:
-        self._call("moveJ", list(q), speed, acceleration)
-        self.arm.q = list(q)
+    def moveJ(self, q: list[float], speed: float, acceleration: float, asynchronous: bool = False) -> bool:
+        self._call("moveJ", list(q), speed, acceleration, asynchronous)
+        if not self.arm.script_running:
+            return False
+        target = list(self.arm.q) if self.arm.stuck else list(q)
+        if asynchronous:
+            self.arm.moving = (target, time.perf_counter() + self.arm.move_s)
+            return True
+        time.sleep(self.arm.move_s)  # ur_rtde sends nothing meanwhile: the watchdog may fire
+        self.arm.q = target
         return True
+
+    def getAsyncOperationProgress(self) -> int:
+        """0 while an asynchronous move runs, -1 once it has ended (its arm there)."""
+        self.arm.settle()
+        return -1 if self.arm.moving is None else 0
 
     def servoStop(self, a: float = 10.0) -> bool:
         self._call("servoStop", a)
         return True
+
+    def stopJ(self, a: float = 2.0, asynchronous: bool = False) -> None:
+        self._call("stopJ", a)
+        self.arm.moving = None
 
     def isConnected(self) -> bool:
         return self.arm.connected
@@ -107,6 +160,7 @@ class FakeReceive:
         self.arm = arm
 
     def getActualQ(self) -> list[float]:
+        self.arm.settle()
         return list(self.arm.q)
 
     def getActualQd(self) -> list[float]:
@@ -118,11 +172,8 @@ class FakeReceive:
     def isConnected(self) -> bool:
         return self.arm.connected
 
-    def isProtectiveStopped(self) -> bool:
-        return self.arm.protective_stop
-
-    def isEmergencyStopped(self) -> bool:
-        return False
+    def getSafetyStatusBits(self) -> int:
+        return self.arm.safety_bits
 
     def disconnect(self) -> None:
         self.arm.connected = False

@@ -63,7 +63,8 @@ def test_the_session_streams_servoJ_at_the_controller_rate_with_the_named_settin
         assert {tuple(c[1:]) for c in servos} == {(0.0, 0.0, DT, SERVO_LOOKAHEAD_S, SERVO_GAIN)}
         # one command per period of the session's time (the final action's 0.6 s in one step is skipped but 0.1 s)
         assert (span - 0.6) * E_SERIES_RATE_HZ <= len(servos) <= span * E_SERIES_RATE_HZ + 1
-        assert sum(1 for n, _ in arm.calls if n == "kickWatchdog") == len(servos)
+        names = [n for n, _ in arm.calls]
+        assert all(names[i - 1] == "kickWatchdog" for i, n in enumerate(names) if n == "servoJ")  # each period
     assert trace.frames == {(36, 64, 3)} and bridge.video.reads >= len(trace.times) // 2  # the camera's frames
 
 
@@ -104,6 +105,7 @@ def test_the_mujoco_robot_executes_the_stream_as_the_session_moved(simulated) ->
 @pytest.mark.parametrize(("arm", "fault", "said"), [
     ("camera", {"lose_after": 600}, "lost its connection"),
     ("gripper", {"stop_after": 600}, "in a protective stop"),
+    ("camera", {"stop_after": 600, "stop_bits": 0b10001}, "in a safeguard stop"),
     ("camera", {"raise_after": 600}, "failed to take the servo command (RTDE control script is not running!)"),
 ])  # fmt: skip
 def test_a_fault_mid_session_stops_both_arms_and_the_station_says_so(arm, fault, said) -> None:

@@ -4,7 +4,8 @@ rule that keeps a stream of joint targets within them (:meth:`JointLimits.step`)
 Sources (Universal Robots): the e-Series controller runs its control loop, and takes RTDE
 inputs, at 500 Hz (CB3: 125 Hz); the URScript manual's ``servoj``/``servol`` take a lookahead time
 in ``[0.03, 0.2]`` s and a gain in ``[100, 2000]``; ``movej``'s default speed and acceleration are
-1.05 rad/s and 1.4 rad/s^2. The joint speed limits are the technical specifications' (120 deg/s
+1.05 rad/s and 1.4 rad/s^2; ur_rtde's ``servoStop`` and ``stopJ`` decelerate at 10 m/s^2 (the tool)
+and 2 rad/s^2 (the leading joint) by default. The joint speed limits are the technical specifications' (120 deg/s
 base and shoulder, 180 deg/s elbow and wrists: :mod:`telecam.sim.arms.ur`, written there once).
 Universal Robots publish no joint acceleration limit (their ROS description sets none);
 :data:`MAX_JOINT_ACCELERATION` is telecam's, chosen above what the simulated arms do in a
@@ -25,16 +26,21 @@ from telecam.sim.arms.ur import UR10E, UR16E, URArm
 __all__ = [
     "E_SERIES_RATE_HZ",
     "HOME_ACCELERATION",
+    "HOME_POLL_S",
     "HOME_SPEED",
+    "HOME_TIMEOUT_SLACK_S",
+    "HOME_TOLERANCE_RAD",
     "MAX_JOINT_ACCELERATION",
     "SERVO_GAIN",
     "SERVO_GAIN_RANGE",
     "SERVO_LOOKAHEAD_RANGE_S",
     "SERVO_LOOKAHEAD_S",
     "STOP_DECELERATION",
+    "STOP_JOINT_DECELERATION",
     "UR_LIMITS",
     "WATCHDOG_MIN_HZ",
     "JointLimits",
+    "home_duration",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -53,13 +59,35 @@ HOME_SPEED: Final = 1.05
 """Joint speed of the blocking move to a trial's start posture (``movej``'s default), rad/s."""
 HOME_ACCELERATION: Final = 1.4
 """Joint acceleration of that move (``movej``'s default), rad/s^2."""
+HOME_TOLERANCE_RAD: Final = 0.01
+"""Largest joint error at which an arm counts as at a start posture, rad: the stream starts from
+that posture, so no servo command has to close a larger gap (telecam's)."""
+HOME_POLL_S: Final = 0.02
+"""Period at which both arms are checked and both watchdogs kicked while an arm moves to a start
+posture, seconds (five per watchdog period, :data:`WATCHDOG_MIN_HZ`)."""
+HOME_TIMEOUT_SLACK_S: Final = 2.0
+"""Time a move to a start posture may take beyond :func:`home_duration`, seconds (telecam's)."""
 STOP_DECELERATION: Final = 10.0
 """Deceleration of the tool when a stream stops (``servoStop``'s default in ur_rtde), m/s^2."""
+STOP_JOINT_DECELERATION: Final = 2.0
+"""Deceleration of the leading joint when a move to a start posture is stopped (``stopJ``'s
+default in ur_rtde), rad/s^2."""
 WATCHDOG_MIN_HZ: Final = 10.0
 """Least rate of commands the robot's control script waits for before it stops the arm by itself
 (ur_rtde's ``setWatchdog`` default): an arm whose connection is lost stops within 0.1 s."""
 MAX_JOINT_ACCELERATION: Final = 20.0
 """Largest joint acceleration streamed, rad/s^2 (telecam's: see the module docstring)."""
+
+
+def home_duration(distance: float) -> float:
+    """Seconds a ``movej`` at :data:`HOME_SPEED` and :data:`HOME_ACCELERATION` takes for a largest
+    joint distance of ``distance`` rad (a trapezoidal speed profile, or a triangular one when short).
+
+    >>> round(home_duration(1.05), 3), round(home_duration(0.0), 3)
+    (1.75, 0.0)
+    """
+    d, v, a = abs(float(distance)), HOME_SPEED, HOME_ACCELERATION
+    return d / v + v / a if d >= v * v / a else 2.0 * float(np.sqrt(d / a))
 
 
 @dataclass(frozen=True)
