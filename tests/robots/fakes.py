@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from datetime import timedelta
 from typing import Any
 
 import numpy as np
@@ -138,12 +137,6 @@ class FakeControl:
 
     def isConnected(self) -> bool:
         return self.arm.connected
-
-    def initPeriod(self) -> timedelta:
-        return timedelta(0)
-
-    def waitPeriod(self, start: timedelta) -> None:
-        pass
 
     def stopScript(self) -> None:
         self._call("stopScript")

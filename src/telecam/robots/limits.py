@@ -8,8 +8,10 @@ in ``[0.03, 0.2]`` s and a gain in ``[100, 2000]``; ``movej``'s default speed an
 and 2 rad/s^2 (the leading joint) by default. The joint speed limits are the technical specifications' (120 deg/s
 base and shoulder, 180 deg/s elbow and wrists: :mod:`telecam.sim.arms.ur`, written there once).
 Universal Robots publish no joint acceleration limit (their ROS description sets none);
-:data:`MAX_JOINT_ACCELERATION` is telecam's, chosen above what the simulated arms do in a
-session (tested) so that it only cuts jumps. Units: rad, rad/s, rad/s^2, seconds.
+:data:`MAX_JOINT_ACCELERATION` is telecam's: above the simulated gripper arm's accelerations in
+the recorded test session (about 10 rad/s^2), below the camera arm's flights (about 70 rad/s^2),
+which it slows (docs/robots.md, "Measured"). Each joint is limited on its own, so while a limit
+acts the arm leaves the workplace's path a little. Units: rad, rad/s, rad/s^2, seconds.
 """
 
 from __future__ import annotations
@@ -73,8 +75,8 @@ STOP_JOINT_DECELERATION: Final = 2.0
 """Deceleration of the leading joint when a move to a start posture is stopped (``stopJ``'s
 default in ur_rtde), rad/s^2."""
 WATCHDOG_MIN_HZ: Final = 10.0
-"""Least rate of commands the robot's control script waits for before it stops the arm by itself
-(ur_rtde's ``setWatchdog`` default): an arm whose connection is lost stops within 0.1 s."""
+"""Least rate of commands the robot's control script waits for before it stops itself and so the
+arm (ur_rtde's ``setWatchdog`` default, action "stop"), Hz: an arm that hears nothing for 0.1 s stops."""
 MAX_JOINT_ACCELERATION: Final = 20.0
 """Largest joint acceleration streamed, rad/s^2 (telecam's: see the module docstring)."""
 
