@@ -215,3 +215,31 @@ def test_a_camera_that_stops_halts_the_session_in_one_line() -> None:
     (error,) = h.of_type("error")
     assert error["message"].endswith("; the session is stopped")
     assert all(("servoStop", (10.0,)) in arm.calls for arm in fake.arms.values())  # both arms stopped
+
+
+def test_a_stream_stuck_in_a_command_is_a_fault_and_no_second_stream_starts(monkeypatch) -> None:
+    import threading
+
+    from telecam.sim import Workplace
+
+    monkeypatch.setattr("telecam.robots.bridge.STREAM_JOIN_S", 0.2)
+    robot = URRobot(HOSTS, connect=FakeRTDE())
+    release, sending = threading.Event(), threading.Event()
+
+    def hangs(targets: ServoTargets) -> None:
+        sending.set()
+        release.wait(10.0)  # as a command that waits for a controller that does not answer
+
+    monkeypatch.setattr(robot, "servo", hangs)
+    bridge = RobotBridge(robot, threaded=True)
+    with Workplace("pick", width=16, height=16, rig="ur") as wp:
+        bridge.start_trial(wp)
+        assert sending.wait(10.0)
+        first = bridge._thread
+        with pytest.raises(RobotError, match=r"^robot: the servo stream did not end in 0.2 s \(a command hangs\)"):
+            bridge.start_trial(wp)
+        assert bridge._thread is None and first is not None and first.is_alive()  # no second stream beside it
+    release.set()
+    first.join(5.0)
+    assert not first.is_alive()
+    bridge.close()

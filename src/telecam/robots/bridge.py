@@ -22,7 +22,7 @@ import logging
 import threading
 import time
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -34,9 +34,13 @@ from telecam.robots.stream import ServoStream
 if TYPE_CHECKING:
     from telecam.sim import Workplace
 
-__all__ = ["RobotBridge"]
+__all__ = ["STREAM_JOIN_S", "RobotBridge"]
 
 log = logging.getLogger("telecam.robots.bridge")
+STREAM_JOIN_S: Final = 5.0
+"""Longest wait for the stream thread to end, seconds: longer than a command may block in
+ur_rtde (3 s waiting for a controller ready for it). A thread still in a command after that is a
+fault: nothing else may talk to the robot beside it."""
 
 
 def _joints(wp: Workplace) -> dict[str, NDArray[np.float64]]:
@@ -72,6 +76,7 @@ class RobotBridge:
         """Move the arms to ``wp``'s posture (blocking) and stream from there."""
         self._raise_fault()
         self._pause()
+        self._raise_fault()
         joints = _joints(wp)
         self._guard(lambda: self.robot.move_to(ServoTargets(wp.time, joints["gripper"], joints["camera"])))
         with self._lock:
@@ -159,7 +164,14 @@ class RobotBridge:
             raise RobotError(self._fault)
 
     def _pause(self) -> None:
-        if self._thread is not None and self._thread is not threading.current_thread():
+        thread, self._thread = self._thread, None
+        if thread is not None and thread is not threading.current_thread():
             self._stop.set()
-            self._thread.join(2.0)
-        self._thread = None
+            thread.join(STREAM_JOIN_S)
+            if thread.is_alive() and self._fault is None:
+                self._fault = (
+                    f"robot: the servo stream did not end in {STREAM_JOIN_S:g} s (a command hangs); both arms stopped"
+                )
+                log.error("%s", self._fault)
+                with contextlib.suppress(Exception):
+                    self.robot.stop(self._fault)
