@@ -164,6 +164,14 @@ def test_connecting_fails_in_one_line_and_bad_settings_are_refused() -> None:
 
     with pytest.raises(RobotError, match=r"^robot: cannot connect to the gripper arm \(UR16e at 10.0.0.16\): Error"):
         URRobot(HOSTS, connect=refused)
+    fake = FakeRTDE()
+
+    def camera_refused(host: str, rate: float) -> tuple:
+        return fake(host, rate) if host == HOSTS["gripper"] else refused(host, rate)
+
+    with pytest.raises(RobotError, match=r"^robot: cannot connect to the camera arm \(UR10e at 10.0.0.10\): Error"):
+        URRobot(HOSTS, connect=camera_refused)
+    assert fake.arms[HOSTS["gripper"]].calls[-2:] == [("stopScript", ()), ("disconnect", ())]  # the first let go
     with pytest.raises(ConfigError, match="servo mode 'fast'; choose one of: joint, pose"):
         URRobot(HOSTS, servo="fast", connect=FakeRTDE())
     with pytest.raises(ConfigError, match=r"lookahead must be in \[0.03, 0.2\] s"):

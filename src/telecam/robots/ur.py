@@ -137,6 +137,8 @@ class URRobot:
         self.limits = UR_LIMITS
         self.control: dict[str, Any] = {}
         self.receive: dict[str, Any] = {}
+        self._moving: str | None = None
+        """The arm moving to a start posture now (a stop there is ``stopJ``), or ``None``."""
         for arm in ARMS:
             try:
                 self.control[arm], self.receive[arm] = (connect or rtde_connect)(self.hosts[arm], self.rate_hz)
@@ -144,9 +146,6 @@ class URRobot:
             except (RuntimeError, OSError) as e:
                 self.close()
                 raise RobotError(f"robot: cannot connect to the {self._who(arm)}: {reason_of(e)}") from None
-
-        self._moving: str | None = None
-        """The arm moving to a start posture now (a stop there is ``stopJ``), or ``None``."""
 
     def _who(self, arm: str) -> str:
         return f"{arm} arm ({ARM_MODELS[arm]} at {self.hosts[arm]})"
