@@ -63,9 +63,13 @@ def test_a_script_the_watchdog_stopped_is_uploaded_again_and_set_up_by_the_next_
     fake = FakeRTDE()
     robot = URRobot(HOSTS, servo="pose", connect=fake)
     gripper = fake.arms[HOSTS["gripper"]]
-    gripper.script_running = False  # a session closed: the stream ended, the watchdog stopped the script
-    with pytest.raises(RobotError, match=r"gripper arm .*'s control script stopped"):
+    gripper.script_running = False  # stopped, not by the watchdog after a stop of telecam's: on the pendant
+    with pytest.raises(RobotError, match=r"gripper arm .*'s control script stopped \(its watchdog, or the pendant\)"):
         robot.servo(START)  # a stream refuses it
+    with pytest.raises(RobotError, match=r"gripper arm .*'s control script stopped \(on the pendant\?\); both"):
+        robot.move_to(START)  # and so does a move: nothing is uploaded behind the pendant's back
+    assert "reuploadScript" not in [n for n, _ in gripper.calls] and gripper.servos("moveJ") == []
+    robot.stop("session closed")  # a session closed: the streams ended, the watchdog stopped the script
     robot.move_to(START)
     names = [n for n, _ in gripper.calls]
     i = names.index("reuploadScript")

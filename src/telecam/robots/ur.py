@@ -17,7 +17,8 @@ The watchdog stops an arm's control script when no command comes for 0.1 s, and 
 none while a blocking ``moveJ`` runs; so :meth:`URRobot.move_to` moves one arm at a time with an
 asynchronous ``moveJ``, kicking both watchdogs and checking both arms meanwhile, and returns only
 once the arm is within :data:`~telecam.robots.limits.HOME_TOLERANCE_RAD` of its target. A script
-the watchdog stopped after a stream ended (a session closed) is uploaded again by the next move.
+the watchdog stopped after :meth:`URRobot.stop` ended the streams (a session closed) is uploaded
+again by the next move; one stopped otherwise (on the pendant) is a fault.
 
 ``connect`` makes the two interfaces of one arm (``connect(host, rate_hz)``): by default
 ur_rtde's (:func:`rtde_connect`); the tests hand in fakes that record the calls. Nothing here has run on a robot.
@@ -139,6 +140,8 @@ class URRobot:
         self.receive: dict[str, Any] = {}
         self._moving: str | None = None
         """The arm moving to a start posture now (a stop there is ``stopJ``), or ``None``."""
+        self._stopped = False
+        """:meth:`stop` ended the streams since the last move: the watchdogs stop the scripts."""
         for arm in ARMS:
             try:
                 self.control[arm], self.receive[arm] = (connect or rtde_connect)(self.hosts[arm], self.rate_hz)
@@ -215,21 +218,30 @@ class URRobot:
             time.sleep(HOME_POLL_S)
 
     def _restart_scripts(self) -> None:
-        """Upload again the control scripts the watchdog stopped when a stream ended (a session closed)."""
+        """Upload again the control scripts the watchdog stopped after :meth:`stop` ended the
+        streams (a session closed); a script stopped otherwise (on the pendant) is a fault."""
         for arm in ARMS:
             control = self.control[arm]
             try:
-                if control.isConnected() and not control.isProgramRunning():
-                    log.info("uploading the control script of the %s again", self._who(arm))
-                    if control.reuploadScript() is False:
-                        self._fail(f"the {self._who(arm)} did not take its control script again")
-                    self._set_up(arm)
+                if not control.isConnected() or control.isProgramRunning():
+                    continue
+                if not self._stopped:
+                    self._fail(f"the {self._who(arm)}'s control script stopped (on the pendant?)")
+                log.info("uploading the control script of the %s again", self._who(arm))
+                if control.reuploadScript() is False:
+                    self._fail(f"the {self._who(arm)} did not take its control script again")
+                self._set_up(arm)
             except RobotError:
                 raise
             except (RuntimeError, OSError) as e:
                 self._fail(f"the {self._who(arm)} did not take its control script again ({reason_of(e)})")
+        self._stopped = False
 
     def stop(self, reason: str) -> None:
+        self._stop_arms(reason)
+        self._stopped = True
+
+    def _stop_arms(self, reason: str) -> None:
         log.warning("stopping both arms: %s", reason)
         for arm, control in self.control.items():
             try:
@@ -275,7 +287,7 @@ class URRobot:
             self._fail(fault)
 
     def _fail(self, fault: str) -> None:
-        self.stop(fault)
+        self._stop_arms(fault)  # not :meth:`stop`: a fault does not license uploading a script again
         raise RobotError(f"robot: {fault}; both arms stopped")
 
     def _flange(self, arm: str, q: np.ndarray) -> list[float]:
