@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from telecam.errors import ConfigError
+from telecam.errors import ConfigError, RobotError
+from telecam.robots.interface import Frame
 from telecam.robots.video import AVVideo
 
 av = pytest.importorskip("av")  # in the dev extra (scripts/setup installs it)
@@ -65,3 +66,23 @@ def test_without_pyav_the_error_names_the_package(monkeypatch: pytest.MonkeyPatc
     monkeypatch.setitem(sys.modules, "av", None)
     with pytest.raises(ConfigError, match=r"^video: --video needs PyAV: .*\[robots\]"):
         AVVideo("/dev/video0")
+
+
+def test_a_source_that_stops_giving_frames_is_a_fault_not_a_frozen_picture(video_file: Path, monkeypatch) -> None:
+    import time
+
+    monkeypatch.setattr("telecam.robots.video.FRAME_STALE_S", 0.5)
+
+    class Stalls(AVVideo):
+        def frames(self):  # a device that gives one frame, then nothing (its cable pulled)
+            yield Frame(np.zeros((2, 2, 3), np.uint8), 0.0)
+            self._stop.wait(10.0)
+
+    source = Stalls(str(video_file))
+    try:
+        assert source.read().image.shape == (2, 2, 3)
+        time.sleep(0.8)
+        with pytest.raises(RobotError, match=r"^video: no new frame from '.*camera.mp4' in 0.5 s$"):
+            source.read()
+    finally:
+        source.close()

@@ -6,7 +6,8 @@ recorded video: the tests). A thread decodes frames as they come and keeps the l
 :meth:`AVVideo.read` never waits behind the device and never hands out a stale queue; the time
 stamp is the frame's presentation time, seconds. PyAV (``pip install 'telecam[robots]'``) is
 imported only when a source is made. A device that cannot be opened is a one-line
-:class:`~telecam.errors.ConfigError`; one that stops giving frames, a :class:`~telecam.errors.RobotError`.
+:class:`~telecam.errors.ConfigError`; one that fails, or gives no new frame for
+:data:`FRAME_STALE_S`, a :class:`~telecam.errors.RobotError` (a file that ended keeps its last frame).
 """
 
 from __future__ import annotations
@@ -21,10 +22,13 @@ import numpy as np
 from telecam.errors import ConfigError, RobotError
 from telecam.robots.interface import Frame, reason_of
 
-__all__ = ["FIRST_FRAME_TIMEOUT_S", "AVVideo"]
+__all__ = ["FIRST_FRAME_TIMEOUT_S", "FRAME_STALE_S", "AVVideo"]
 
 FIRST_FRAME_TIMEOUT_S: Final = 5.0
 """Longest :meth:`AVVideo.read` waits for a source's first frame, seconds."""
+FRAME_STALE_S: Final = 1.0
+"""Longest a running source may go without a new frame, seconds (30 frames at 30 fps): after that
+it has stopped, and the operator must not steer the arms by a frozen picture (telecam's)."""
 
 
 def _import_av() -> Any:
@@ -56,6 +60,8 @@ class AVVideo:
             self._container.close()
             raise ConfigError(f"video: {self.source!r} has no video stream")
         self._latest: Frame | None = None
+        self._received = 0.0
+        """``time.monotonic()`` when the latest frame came."""
         self._error: str | None = None
         self._ended = False
         self._ready = threading.Condition()
@@ -86,6 +92,8 @@ class AVVideo:
                 raise RobotError(self._error)
             if self._latest is None:
                 raise RobotError(f"video: no frame from {self.source!r} in {FIRST_FRAME_TIMEOUT_S:g} s")
+            if not self._ended and time.monotonic() - self._received > FRAME_STALE_S:
+                raise RobotError(f"video: no new frame from {self.source!r} in {FRAME_STALE_S:g} s")
             return self._latest
 
     def close(self) -> None:
@@ -98,7 +106,7 @@ class AVVideo:
         try:
             for frame in self.frames():
                 with self._ready:
-                    self._latest = frame
+                    self._latest, self._received = frame, time.monotonic()
                     self._ready.notify_all()
         except RobotError as e:
             with self._ready:
