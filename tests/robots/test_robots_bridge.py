@@ -182,7 +182,6 @@ def test_the_threaded_stream_stops_on_a_fault_and_the_next_follow_says_so() -> N
     import time
 
     fake = FakeRTDE(**{HOSTS["camera"]: {"lose_after": 20}})
-    robot = MujocoRobot("pick")  # the workplace to follow: the robot's own scene will do
     bridge = RobotBridge(URRobot(HOSTS, connect=fake), threaded=True)
     from telecam.sim import Workplace
 
@@ -195,7 +194,6 @@ def test_the_threaded_stream_stops_on_a_fault_and_the_next_follow_says_so() -> N
             bridge.follow(wp)
     assert ("servoStop", (10.0,)) in fake.arms[HOSTS["gripper"]].calls
     bridge.close()
-    robot.close()
 
 
 def test_the_sim_video_is_the_camera_on_the_mujoco_robots_flange() -> None:
