@@ -44,6 +44,7 @@ from telecam.data.record import ControlSequence
 from telecam.errors import TelecamError, UnknownChoiceError
 from telecam.geometry.spherical import Viewpoint
 from telecam.lifecycle.serving import ServingModel, VersionedPredictor
+from telecam.robots.bridge import RobotBridge
 from telecam.sim import Workplace
 from telecam.sim.constants import TIMESTEP_S
 from telecam.sim.tasks import TASKS
@@ -55,6 +56,7 @@ from telecam.station.motion import motion_axes
 from telecam.station.outbound import Rejected, TrialStart
 from telecam.station.protocol import Control, Message, NextView, Request, Reset, Toggle
 from telecam.station.reports import attempt_meta, outcome_message, status_message
+from telecam.station.robot_link import RobotLink
 from telecam.station.rules import FreePlay, TrialRules
 
 __all__ = ["Session"]
@@ -74,6 +76,7 @@ class Session:
     ``record``: called with each finished attempt's record (the station commits it).
     ``post``: sends a JSON-ready message to the page (``key`` for replaceable ones).
     ``rules``: how the trials go (``None``: :class:`~telecam.station.rules.FreePlay`).
+    ``robot``: the hardware bridge (``None``: the simulation is the robot; :mod:`~telecam.station.robot_link`).
     """
 
     def __init__(
@@ -88,8 +91,10 @@ class Session:
         seed: int = 0,
         clock: Callable[[], float] = time.monotonic,
         rules: TrialRules | None = None,
+        robot: RobotBridge | None = None,
     ) -> None:
         self.id = sid
+        self.robot = RobotLink(robot, sid=sid, post=post)
         self.config = config
         self.serving = serving
         self.predictor = VersionedPredictor(serving)
@@ -181,17 +186,21 @@ class Session:
         if pending is not None:
             self.rules = pending
             self.task, self.mode = pending.task or self.task, pending.mode or self.mode
-        self.wp = Workplace(self.task, width=self.config.width, height=self.config.height)
+        self.wp = self.robot.workplace(self.task, self.config)
         self._new_camera()
         self._start_trial()
 
     def close(self) -> None:
+        self.robot.close()
         if self.wp is not None:
             self.wp.close()
             self.wp = None
 
     def step(self, elapsed: float) -> None:
-        """Apply the queued messages, then advance the simulation by ``elapsed`` wall-clock seconds."""
+        """Apply the queued messages, then advance the simulation by ``elapsed`` wall-clock seconds
+        (none once the robot halted the session)."""
+        if self.robot.halted is not None:
+            return
         batch = self._inbox.take()
         if batch.rules is not None:
             self.rules = batch.rules
@@ -217,13 +226,14 @@ class Session:
         self._arbitrate()
         try:
             self._advance(dt)
+            self.robot.follow(self.workplace)
         except TelecamError as e:
             self.reject(str(e))
         self.control.measure(self.workplace.gripper().position, dt)
 
     def render(self) -> NDArray[np.uint8] | None:
         """The operator's frame ``(height, width, 3)``, or ``None`` while it is masked."""
-        return None if self.masked else self.workplace.render()
+        return None if self.masked else self.robot.frame(self.workplace)
 
     def reject(self, reason: str) -> None:
         """Tell the page (and the log) that something it asked for was refused."""
@@ -268,7 +278,7 @@ class Session:
         if task is not None and task != self.task:
             self.workplace.close()
             self.task = task
-            self.wp = Workplace(task, width=self.config.width, height=self.config.height)
+            self.wp = self.robot.workplace(task, self.config)
         if mode is not None and mode != self.mode:
             self.mode = mode
             self._new_camera()
@@ -280,6 +290,7 @@ class Session:
 
     def _start_trial(self) -> None:
         self.rules.lay_out(self.workplace, self._rng)
+        self.robot.start(self.workplace)
         self.link.reset()
         self.control.owner, self._request, self._next = None, False, False
         self._axes = self._to_view = None
