@@ -1,4 +1,4 @@
-"""``telecam serve | export | station-bench``: the browser station, its database, its benchmark."""
+"""``telecam serve | export | station-bench | station-soak``: the browser station, its database, its benchmarks."""
 
 from __future__ import annotations
 
@@ -22,6 +22,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     from telecam.lab.web.config import StudyConfig
     from telecam.model.precision import DEVICES, PRECISIONS
     from telecam.station.bench import BenchSettings
+    from telecam.station.benchmarks.soak import SoakSettings
     from telecam.station.config import StationConfig
 
     p = sub.add_parser("serve", help="the telemanipulation station in the browser (simulation, recording, learning)")
@@ -42,6 +43,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--screenshots", metavar="DIR", help="instead: save screenshots of the page (for the docs) to DIR")
     p.set_defaults(func=cmd_station_bench)
+
+    p = sub.add_parser("station-soak", help="N websocket sessions drive attempts for M minutes: frames/s, records, RSS")
+    add_config_flags(p, SoakSettings)
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_station_soak)
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
@@ -115,4 +121,13 @@ def cmd_station_bench(args: argparse.Namespace) -> int:
         return 0
     result = run_bench(settings)
     print(json.dumps(result) if args.json else format_result(result))
+    return 0
+
+
+def cmd_station_soak(args: argparse.Namespace) -> int:
+    from telecam.cli.fields import config_kwargs
+    from telecam.station.benchmarks.soak import SoakSettings, format_soak, run_soak
+
+    result = run_soak(SoakSettings(**config_kwargs(SoakSettings, args)))
+    print(json.dumps(result) if args.json else format_soak(result))
     return 0

@@ -17,15 +17,9 @@ The station's own per-tick timings (step, render, encode) are reported beside th
 from __future__ import annotations
 
 import contextlib
-import json
 import os
 import platform
-import secrets
-import subprocess
-import sys
-import tempfile
 import time
-import urllib.request
 from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -34,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from telecam.errors import ConfigError
+from telecam.station.benchmarks.served import get_json
 
 __all__ = [
     "CHROMIUM",
@@ -43,6 +38,7 @@ __all__ = [
     "launch_chromium",
     "run_bench",
     "served",
+    "summary",
 ]
 
 CHROMIUM = "/usr/bin/chromium"
@@ -51,7 +47,6 @@ CHROMIUM_FLAGS = (
     "--disable-background-networking", "--disable-component-update", "--disable-sync",
 )  # fmt: skip
 """The flags the project runs Chromium with (no network beyond loopback, no GPU)."""
-STARTUP_TIMEOUT_S = 120.0
 
 
 def launch_chromium(playwright: Any, executable: str = CHROMIUM) -> Any:
@@ -89,7 +84,12 @@ class BenchSettings:
             )
 
 
-def _summary(values: list[float]) -> dict[str, float]:
+def summary(values: list[float]) -> dict[str, float]:
+    """``n``, ``p50``, ``p95``, ``mean`` and ``max`` of ``values`` (at least one), rounded to 0.1.
+
+    >>> summary([10.0, 20.0, 30.0])["p95"]
+    29.0
+    """
     a = np.asarray(values, dtype=np.float64)
     p50, p95 = (round(float(np.percentile(a, q)), 1) for q in (50, 95))
     return {
@@ -99,26 +99,6 @@ def _summary(values: list[float]) -> dict[str, float]:
         "mean": round(float(a.mean()), 1),
         "max": round(float(a.max()), 1),
     }
-
-
-def _get_json(url: str, token: str, timeout: float) -> Any:
-    """``GET url`` with the token (as a Bearer header); the decoded JSON body."""
-    request = urllib.request.Request(url, headers={"Authorization": f"Bearer {token}"})
-    with urllib.request.urlopen(request, timeout=timeout) as response:
-        return json.loads(response.read())
-
-
-def _wait_healthy(base: str, token: str, proc: subprocess.Popen[bytes]) -> None:
-    deadline = time.monotonic() + STARTUP_TIMEOUT_S
-    while time.monotonic() < deadline:
-        if proc.poll() is not None:
-            out = proc.stdout.read().decode(errors="replace") if proc.stdout else ""
-            raise ConfigError(f"station-bench: telecam serve exited with code {proc.returncode}: {out[-400:]}")
-        with contextlib.suppress(OSError, ValueError):
-            if _get_json(f"{base}/api/health", token, 1.0).get("status") == "ok":
-                return
-        time.sleep(0.2)
-    raise ConfigError(f"station-bench: telecam serve did not answer within {STARTUP_TIMEOUT_S:g} s")
 
 
 def _measure(page: Any, s: BenchSettings) -> dict[str, Any]:
@@ -148,53 +128,21 @@ def _measure(page: Any, s: BenchSettings) -> dict[str, Any]:
         time.sleep(0.12)
     page.keyboard.up("Shift")
     return {"fps_received": round(fps, 2), "frames_counted": int(f1 - f0), "seconds_counted": round(counted_s, 2),
-            "delay_drawn_ms": _summary(drawn), "delay_shown_ms": _summary(shown),
-            "frame_transit_ms": _summary(transit), "frame_decode_ms": _summary(decode)}  # fmt: skip
+            "delay_drawn_ms": summary(drawn), "delay_shown_ms": summary(shown),
+            "frame_transit_ms": summary(transit), "frame_decode_ms": summary(decode)}  # fmt: skip
 
 
 @contextlib.contextmanager
 def served(settings: BenchSettings, *, mode: str = "manual", task: str = "top-place") -> Iterator[tuple[str, str]]:
-    """A real ``telecam serve`` subprocess on a free port of 127.0.0.1 with a throw-away database
-    (online training only with ``settings.trainer``); yields its address and token, and ends it."""
-    from telecam.lifecycle.default_model import DEMONSTRATIONS_FILE, ensure_default_model
-    from telecam.station.server import free_port
+    """A real ``telecam serve`` subprocess (:func:`telecam.station.benchmarks.served.launch`) with a
+    throw-away database (online training only with ``settings.trainer``, the database then seeded
+    with 50 records); yields its address and token, and ends it."""
+    from telecam.station.benchmarks.served import launch
 
-    model = settings.model or str(ensure_default_model(say=lambda m: print(m, file=sys.stderr)))
-    token = secrets.token_urlsafe(24)
-    port = free_port()
-    base = f"http://127.0.0.1:{port}"
-    with tempfile.TemporaryDirectory(prefix="telecam-bench-") as tmp:
-        db = Path(tmp) / "bench.db"
-        cmd = [sys.executable, "-m", "telecam", "serve", "--port", str(port), "--db", str(db), "--model", model,
-               "--token", token, "--width", str(settings.width), "--height", str(settings.height), "--fps",
-               str(settings.fps), "--mode", mode, "--task", task]  # fmt: skip
-        if settings.trainer:  # the default model's demonstrations as base data: rounds take minutes
-            _seed_database(db)
-            if settings.model is None:
-                cmd += ["--train-data", str(Path(model) / DEMONSTRATIONS_FILE)]
-        else:
-            cmd.append("--no-train")
-        env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
-        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env)
-        try:
-            _wait_healthy(base, token, proc)
-            yield base, token
-        finally:
-            proc.terminate()
-            try:
-                proc.wait(15)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait(5)
-
-
-def _seed_database(db: Path, n: int = 50) -> None:
-    from telecam.data.sqlite import SequenceStore
-    from telecam.operators import generate
-
-    with SequenceStore(db) as store:
-        for seq in generate(n, seed=1):
-            store.add(seq)
+    args = ["--width", str(settings.width), "--height", str(settings.height), "--fps", str(settings.fps),
+            "--mode", mode, "--task", task]  # fmt: skip
+    with launch(args, model=settings.model, trainer=settings.trainer, seed_records=50 if settings.trainer else 0) as s:
+        yield s.base, s.token
 
 
 def run_bench(settings: BenchSettings) -> dict[str, Any]:
@@ -212,7 +160,7 @@ def run_bench(settings: BenchSettings) -> dict[str, Any]:
                 version = browser.version
             finally:
                 browser.close()
-        stats = _get_json(f"{base}/api/stats", token, 5.0)
+        stats = get_json(f"{base}/api/stats", token, 5.0)
     session = stats["sessions"][0] if stats.get("sessions") else {}
     trainer = stats.get("trainer") or {}
     return {

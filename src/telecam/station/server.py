@@ -76,7 +76,7 @@ def serve(
 ) -> int:
     """Run the station until interrupted (the ``telecam serve`` command); returns an exit code.
     ``parts``: the extensions to serve beside it; ``fixed_model``: its model never swaps."""
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s")
     port = config.port or free_port(config.host)
     check_port(config.host, port)  # before the model is loaded (or made: minutes)
     station = Station.from_config(config, say=say, fixed_model=fixed_model)

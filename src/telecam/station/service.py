@@ -40,6 +40,8 @@ log = logging.getLogger("telecam.station")
 POLL_S = 0.25
 """Seconds between the background thread's looks for due swaps."""
 REAP_EVERY_S = 5.0
+STOPPED = "the station stopped"
+"""The log line :meth:`Station.stop` ends with (what a benchmark looks for: the shutdown was whole)."""
 
 
 class Station:
@@ -140,6 +142,7 @@ class Station:
         self._writer.shutdown(wait=True)
         self.unsaved.spill()  # what the database still refuses goes to a file beside it, never lost
         self.store.close()
+        log.info("%s: %d records stored this run", STOPPED, self.recorded_this_run)
 
     # -- sessions ---------------------------------------------------------------------------------------
     def _new_handle(self, sid: str) -> SessionHandle:
