@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
@@ -55,3 +57,49 @@ def test_the_pipeline_hands_its_perception_model_to_the_participants_and_reports
     assert other.rows != base.rows  # the same participant, trial and seed, seen through another model
     with pytest.raises(ConfigError, match="perception must be a PerceptionModel"):
         PipelineConfig(design, perception="sharp")  # type: ignore[arg-type]
+
+
+@pytest.mark.slow
+def test_a_killed_worker_ends_the_run_saying_which_participant_and_condition(
+    tmp_path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """SIGKILL one worker while it runs a trial: ``run_jobs`` does not hang and names what it ran."""
+    import json
+    import os
+    import signal
+    import tempfile
+    import threading
+
+    from telecam.study.simulated.sessions import WorkerDied
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # where run_jobs keeps the workers' notes
+    design = make_design("study1", participants=3, trials=2, modes=("manual", "random"), tasks=("top-place",), seed=3)
+    people = draw_participants(3, np.random.default_rng(1))
+    jobs = [Job("study", p, i, design) for i, p in enumerate(people)]
+    outcome: list[BaseException] = []
+
+    def run() -> None:
+        try:
+            run_jobs(jobs, workers=2)
+        except BaseException as e:
+            outcome.append(e)
+
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    notes: list = []
+    deadline = time.monotonic() + 240
+    while not notes and time.monotonic() < deadline and thread.is_alive():
+        notes = list(tmp_path.glob("telecam-workers-*/*.json"))
+        time.sleep(0.05)
+    assert notes, "no worker began a trial"
+    victim = int(notes[0].stem)
+    at = json.loads(notes[0].read_text())
+    os.kill(victim, signal.SIGKILL)
+    thread.join(120)
+    assert not thread.is_alive(), "run_jobs hung after a worker was killed"
+    (error,) = outcome
+    assert isinstance(error, WorkerDied)
+    message = str(error)
+    assert f"pid {victim} (killed by SIGKILL)" in message
+    assert f"participant {at['participant']}, condition {at['condition']}" in message
+    assert "the run stopped" in message and "of 3 sessions done" in message

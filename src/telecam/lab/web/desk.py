@@ -14,11 +14,17 @@ Each participant has one session, kept while the page comes and goes; every (re)
 tutorial or trial step (:meth:`StudyDesk.open_step`) starts that step's trial afresh, so a
 trial interrupted by a reload or a closed browser restarts, and everything finished before it
 is kept. Attempts are recorded as demonstrations as in any session.
+
+A write the database refuses (a full disk: :mod:`telecam.lab.web.pending`) is kept and retried;
+the page hears "not saved yet" at once (HTTP 503 with ``kept`` for a submit, an ``error``
+message in the video for a trial), the step completes when the write is stored (a trial's page
+then gets its ``study`` message), and what is still refused at shutdown goes to a fallback file.
 """
 
 from __future__ import annotations
 
 import logging
+import sqlite3
 import threading
 from collections.abc import Callable
 from functools import partial
@@ -34,6 +40,7 @@ from telecam.lab.store import StudyStore
 from telecam.lab.web.config import StudyConfig, check_station
 from telecam.lab.web.messages import ShownMeasures, StudyHello, StudyState, TrialDone
 from telecam.lab.web.pages import state_message
+from telecam.lab.web.pending import Retrier, StudyWrite, study_unsaved
 from telecam.lab.web.requests import Submit
 from telecam.lab.web.trial import SETUP_KINDS, StudyTrial, TrialSetup, study_trial
 from telecam.station.config import StationConfig
@@ -44,7 +51,7 @@ from telecam.station.sessions import SessionHandle, SessionRegistry, new_handle
 from telecam.station.streaming import Outbox
 from telecam.study.design import TrialSpec, make_design
 
-__all__ = ["StepConflict", "StudyDesk", "check_study", "plan_for"]
+__all__ = ["NotSavedYet", "StepConflict", "StudyDesk", "check_study", "plan_for"]
 
 log = logging.getLogger("telecam.lab.web")
 
@@ -57,6 +64,15 @@ class StepConflict(TelecamError):
     def __init__(self, message: str, state: StudyState) -> None:
         super().__init__(message)
         self.state = state
+
+
+class NotSavedYet(TelecamError):
+    """The database refused a write (a full disk); ``kept``: it is kept and retried (the step
+    completes once it is stored); ``state``: where the participant is now (None: not begun)."""
+
+    def __init__(self, message: str, state: StudyState | None, kept: bool) -> None:
+        super().__init__(message)
+        self.state, self.kept = state, kept
 
 
 def plan_for(study: StudyConfig, participant: str) -> StudyPlan:
@@ -104,9 +120,14 @@ class StudyDesk:
         self._lock = threading.RLock()
         self._sids: dict[str, str] = {}
         self._sessions_made = 0
+        self.unsaved = study_unsaved(config.db)
+        self._retrier = Retrier(self.retry_unsaved)
 
     def close(self) -> None:
         self.registry.close_all()
+        self._retrier.stop()
+        self.retry_unsaved()  # a last try; what the database still refuses goes to a file beside it
+        self.unsaved.spill()
         self.store.close()
 
     # -- plans and states -----------------------------------------------------------------------------
@@ -114,7 +135,11 @@ class StudyDesk:
         """Start ``participant``'s plan (:func:`plan_for`), or resume the stored one; their state."""
         plan = plan_for(self.study, participant)
         with self._lock:
-            self.store.begin(plan)
+            try:
+                self.store.begin(plan)
+            except sqlite3.Error as e:
+                raise NotSavedYet(f"cannot begin {participant}: the database refused it ({e}); try again",
+                                  None, kept=False) from None  # fmt: skip
             return self.state(participant)
 
     def state(self, participant: str) -> StudyState:
@@ -156,17 +181,58 @@ class StudyDesk:
             if step.kind in ("questionnaire", "demographics"):
                 if request.answers is None:
                     raise DataError(f"a {step.kind} step needs answers", where=where)
-                self.store.add_answers(p, step.index, step.questionnaire or "demographics", step.condition,
-                                       request.answers)  # fmt: skip
+                data = {"questionnaire": step.questionnaire or "demographics", "answers": dict(request.answers)}
             elif step.kind == "ranking":
                 if request.ranking is None:
                     raise DataError("the ranking step needs a ranking (the conditions, best first)", where=where)
-                self.store.add_answers(p, step.index, "ranking", None, {"ranking": list(request.ranking)})
+                data = {"questionnaire": "ranking", "answers": {"ranking": list(request.ranking)}}
             elif given:
                 raise DataError(f"a {step.kind} step takes no {given}", where=where)
-            self.store.complete(p, step.index)
+            else:
+                data = {}
+            state = self._write(StudyWrite("answers" if data else "complete", p, step.index, data), None)
             log.info("study %s: %s finished step %d (%s)", plan.design, p, step.index, step.kind)
-            return self.state(p)
+            return state
+
+    # -- writes -----------------------------------------------------------------------------------------
+    def _store(self, w: StudyWrite) -> StudyState:
+        """Store ``w`` and complete its step (both only for the current step); the new state."""
+        with self._lock:
+            _, step = self._current(w.participant, w.step)
+            if w.kind == "trial":
+                self.store.add_trial(w.participant, w.step, w.data)
+            elif w.kind == "answers":
+                q = str(w.data["questionnaire"])
+                condition = None if q == "ranking" else step.condition
+                self.store.add_answers(w.participant, w.step, q, condition, w.data["answers"])
+            self.store.complete(w.participant, w.step)
+            return self.state(w.participant)
+
+    def _write(self, w: StudyWrite, post: Any) -> StudyState:
+        """Store ``w`` now; if the database refuses it, keep it (replacing an older write of the same
+        step), tell ``post`` (a trial's page) and raise :class:`NotSavedYet`."""
+        with self._lock:
+            self.unsaved.discard(lambda old: (old.participant, old.step) == (w.participant, w.step))
+            try:
+                return self._store(w)
+            except sqlite3.Error as e:
+                self.unsaved.keep(w, post, e)
+                self._retrier.start()
+                raise NotSavedYet(f"{w.describe()} not saved yet ({e}); kept, retried every second",
+                                  self.state(w.participant), kept=True) from None  # fmt: skip
+
+    def retry_unsaved(self) -> int:
+        """Store the kept writes, oldest first, while the database takes them; how many were stored."""
+        with self._lock:
+            return self.unsaved.retry(self._store, self._saved_late)
+
+    def _saved_late(self, w: StudyWrite, state: StudyState, post: Any) -> None:
+        if w.kind == "trial" and post is not None:  # the trial's page is told, as at once
+            post(self._trial_message(w, state))
+
+    def _trial_message(self, w: StudyWrite, state: StudyState) -> dict[str, Any]:
+        shown = ShownMeasures(**{k: w.data.get(k) for k in ShownMeasures.model_fields})
+        return TrialDone.of(w.step, shown, state).dump()
 
     # -- trials ---------------------------------------------------------------------------------------------
     def setup(self, plan: StudyPlan, step: Step) -> TrialSetup:
@@ -214,16 +280,14 @@ class StudyDesk:
         """Store a finished trial's measures and complete its step (in the session's thread); tell the page."""
         p = setup.participant
         measures = {**row, "meta": {**row.get("meta", {}), "run": self.run_id}}
+        w = StudyWrite("trial", p, setup.step, measures)
         try:
-            with self._lock:
-                self._current(p, setup.step)
-                self.store.add_trial(p, setup.step, measures)
-                self.store.complete(p, setup.step)
-                state = self.state(p)
+            state = self._write(w, lambda m: outbox.post(m, None))
+        except NotSavedYet:
+            return  # kept: the page was told, and hears the rest when it is stored
         except TelecamError as e:
             log.error("study: trial of %s at step %d not stored: %s", p, setup.step, e)
             outbox.post(Error(message=f"trial not stored: {e}").dump(), None)
             return
         log.info("study: %s finished trial step %d (%s, %s)", p, setup.step, setup.mode, setup.spec.task)
-        shown = ShownMeasures(**{k: measures.get(k) for k in ShownMeasures.model_fields})
-        outbox.post(TrialDone.of(setup.step, shown, state).dump(), None)
+        outbox.post(self._trial_message(w, state), None)

@@ -14,7 +14,9 @@
 Bodies are validated by :mod:`telecam.lab.web.requests`. A refusal is HTTP 400 with
 ``{"error": reason}`` (``"field"`` too when an answer is the cause), nothing stored; a POST that
 is not JSON from this station's own origin is HTTP 403 (no other site's page can submit); acting on a
-step that is not the current one is HTTP 409 with ``{"error", "state"}``; a websocket for a step
+step that is not the current one is HTTP 409 with ``{"error", "state"}``; a write the database
+refused (a full disk) is HTTP 503 with ``{"error", "kept", "state"}`` (``kept``: it is retried,
+and the step completes once it is stored); a websocket for a step
 that is not current gets an ``error`` message and is closed with :data:`CLOSE_STEP_GONE` (the
 page does not reconnect). Every route sits behind the station's
 :class:`~telecam.station.auth.AccessMiddleware`, like the others.
@@ -34,7 +36,7 @@ from fastapi.responses import FileResponse, JSONResponse
 
 from telecam.errors import DataError, TelecamError
 from telecam.lab.web.config import StudyConfig
-from telecam.lab.web.desk import StepConflict, StudyDesk
+from telecam.lab.web.desk import NotSavedYet, StepConflict, StudyDesk
 from telecam.lab.web.requests import MAX_BODY_BYTES, MAX_STEP, parse_begin, parse_participant_id, parse_submit
 from telecam.station.app import serve_session
 from telecam.station.outbound import Error
@@ -54,6 +56,9 @@ CLOSE_STEP_GONE = 4410
 def _refusal(e: TelecamError) -> JSONResponse:
     if isinstance(e, StepConflict):
         return JSONResponse({"error": str(e), "state": e.state.dump()}, status_code=409)
+    if isinstance(e, NotSavedYet):
+        state = None if e.state is None else e.state.dump()
+        return JSONResponse({"error": str(e), "kept": e.kept, "state": state}, status_code=503)
     body: dict[str, Any] = {"error": str(e)}
     if isinstance(e, DataError) and e.field:
         body["field"] = e.field

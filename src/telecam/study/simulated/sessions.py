@@ -9,13 +9,24 @@ Every trial draws from ``np.random.default_rng([seed, participant, ...])``, so t
 not depend on the number of workers or on the order in which sessions finish. Sessions run in
 ``workers`` spawned processes (one torch thread each); the model reaches them as a checkpoint
 folder (loaded once per worker) or as a picklable :class:`~telecam.model.api.Predictor`.
+
+A worker that dies (a SIGKILL, the kernel's out-of-memory killer, a crash) ends the run at once
+with :class:`WorkerDied`, whose message names the process, how it ended and what it was running
+(the participant, the condition, the trial): each worker notes its current trial in a file of a
+folder the run owns, read only when a worker died. The other workers are stopped; nothing waits
+for the dead one.
 """
 
 from __future__ import annotations
 
+import json
 import multiprocessing
+import os
+import signal
+import tempfile
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -23,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from telecam.data.record import ControlSequence
+from telecam.errors import TelecamError
 from telecam.geometry.spherical import Viewpoint
 from telecam.model.api import Predictor
 from telecam.sim.workplace import Workplace
@@ -32,7 +44,7 @@ from telecam.study.simulated.perception import PerceptionModel
 from telecam.study.simulated.runner import MAX_TRIAL_S, make_camera, run_trial
 from telecam.study.simulated.styles import Participant
 
-__all__ = ["DEMO_KEY", "Job", "PredictorSource", "run_jobs"]
+__all__ = ["DEMO_KEY", "Job", "PredictorSource", "WorkerDied", "run_jobs"]
 
 DEMO_KEY = 99
 """Seed key of the demonstration sessions (apart from the study's trials)."""
@@ -57,6 +69,10 @@ class Job:
     perception: PerceptionModel = field(default_factory=PerceptionModel)
 
 
+class WorkerDied(TelecamError):
+    """A worker process of :func:`run_jobs` died; the message says which, how, and what it ran."""
+
+
 @dataclass(frozen=True, eq=False)
 class SessionResult:
     """A session's trial rows and (demonstrations) records."""
@@ -66,9 +82,11 @@ class SessionResult:
 
 
 class _Worker:
-    """A process's workplaces (one per task, reused) and model."""
+    """A process's workplaces (one per task, reused) and model; ``marks``: the folder where it
+    notes the trial it runs (a worker of a pool)."""
 
-    def __init__(self, source: PredictorSource) -> None:
+    def __init__(self, source: PredictorSource, marks: Path | None = None) -> None:
+        self.marks = marks
         self.workplaces: dict[str, Workplace] = {}
         self.predictor: Predictor | None
         if isinstance(source, str | Path):
@@ -86,6 +104,16 @@ class _Worker:
     def run(self, job: Job) -> SessionResult:
         return self.demo(job) if job.kind == "demo" else self.study(job)
 
+    def _at(self, job: Job, condition: str, spec: TrialSpec) -> None:
+        """Note (in ``marks``, replaced whole) the trial this process starts now."""
+        if self.marks is None:
+            return
+        text = json.dumps({"kind": job.kind, "participant": job.participant.id, "condition": condition,
+                           "task": spec.task, "repeat": spec.repeat})  # fmt: skip
+        part = self.marks / f"{os.getpid()}.part"
+        part.write_text(text)
+        os.replace(part, self.marks / f"{os.getpid()}.json")
+
     def study(self, job: Job) -> SessionResult:
         d, p = job.design, job.participant
         sim = SimulatedParticipant(p, perception=job.perception, region=d.region)
@@ -95,6 +123,7 @@ class _Worker:
                 key = [d.seed, job.index, STUDY_MODES.index(mode), d.tasks.index(spec.task), spec.repeat]
                 camera = make_camera(mode, self.predictor, np.random.default_rng([*key, 1]), mask=d.mask)
                 meta = {"participant": p.id, "style": p.style.name, "session": "study", "order": position}
+                self._at(job, mode, spec)
                 run = run_trial(
                     self.workplace(spec.task), sim, mode, camera, spec, np.random.default_rng(key),
                     max_trial_s=job.max_trial_s, meta=meta,
@@ -114,6 +143,7 @@ class _Worker:
                 d.tasks[k % len(d.tasks)], k + 1, Viewpoint(float(theta), float(phi)), int(draw.integers(2**31))
             )
             camera = make_camera("manual", None, np.random.default_rng(0), mask=False)
+            self._at(job, "manual", spec)
             meta = {"participant": p.id, "style": p.style.name, "session": "demo", "order": 0}
             run = run_trial(
                 self.workplace(spec.task), sim, "manual", camera, spec,
@@ -128,12 +158,12 @@ class _Worker:
 _worker: _Worker | None = None
 
 
-def _init(source: PredictorSource) -> None:
+def _init(source: PredictorSource, marks: Path) -> None:
     import torch
 
     global _worker
     torch.set_num_threads(1)
-    _worker = _Worker(source)
+    _worker = _Worker(source, marks)
 
 
 def _run(job: Job) -> SessionResult:
@@ -168,13 +198,52 @@ def run_jobs(
         finally:
             torch.set_num_threads(threads)
     ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(
-        max_workers=min(workers, total), mp_context=ctx, initializer=_init, initargs=(predictor,)
-    ) as pool:
-        futures = [pool.submit(_run, job) for job in jobs]
-        results = []
-        for i, f in enumerate(futures):
-            results.append(f.result())
-            if progress is not None:
-                progress(i + 1, total)
-        return results
+    with tempfile.TemporaryDirectory(prefix="telecam-workers-") as marks:
+        pool = ProcessPoolExecutor(
+            max_workers=min(workers, total), mp_context=ctx, initializer=_init, initargs=(predictor, Path(marks))
+        )
+        try:
+            futures = [pool.submit(_run, job) for job in jobs]
+            procs = {p.pid: p for p in multiprocessing.active_children()}  # the pool's, all started by now
+            results = []
+            for i, f in enumerate(futures):
+                try:
+                    results.append(f.result())
+                except BrokenProcessPool:
+                    pool.shutdown(wait=True, cancel_futures=True)  # the others are stopped; their exit codes set
+                    raise WorkerDied(_death_report(procs, Path(marks), futures)) from None
+                if progress is not None:
+                    progress(i + 1, total)
+            return results
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _how(code: int | None) -> str:
+    """How a process ended, from its exit code.
+
+    >>> _how(-9), _how(1)
+    ('killed by SIGKILL', 'exit code 1')
+    """
+    if code is not None and code < 0:
+        with_name = signal.Signals(-code).name if -code in signal.valid_signals() else f"signal {-code}"
+        return f"killed by {with_name}"
+    return f"exit code {code}"
+
+
+def _death_report(procs: dict[int | None, Any], marks: Path, futures: list[Future[SessionResult]]) -> str:
+    """Which workers died, how, and at which trial (their notes in ``marks``); how far the run got."""
+    dead = []
+    for pid, proc in sorted(procs.items(), key=lambda kv: kv[0] or 0):
+        if proc.exitcode in (0, None, -signal.SIGTERM):  # alive, or stopped by the pool after the death
+            continue
+        try:
+            at = json.loads((marks / f"{pid}.json").read_text())
+            what = (f"{at['kind']} session of participant {at['participant']}, condition {at['condition']}, "
+                    f"trial {at['task']} #{at['repeat']}")  # fmt: skip
+        except (OSError, ValueError, KeyError):
+            what = "no trial yet"
+        dead.append(f"pid {pid} ({_how(proc.exitcode)}) while running {what}")
+    finished = sum(f.done() and not f.cancelled() and f.exception() is None for f in futures)
+    who = "; ".join(dead) or "a worker (its exit code unknown)"
+    return f"study: a worker process died: {who}; the run stopped ({finished} of {len(futures)} sessions done)"

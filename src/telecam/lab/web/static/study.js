@@ -54,6 +54,7 @@
     const response = await fetch(`/study/api/${path}?${q}`, { credentials: "same-origin", ...init });
     const reply = await response.json();
     if (response.status === 409 && reply.state) { render(reply.state); throw new Error(reply.error); }
+    if (response.status === 503 && reply.kept) { awaitSaved(reply.state); throw new Error(reply.error); }
     if (!response.ok) throw new Error(reply.error || `HTTP ${response.status}`);
     return reply;
   }
@@ -79,6 +80,19 @@
     } else if (m.type === "error") {
       showError(m.message);
     }
+  }
+
+  // A write the database refused (a full disk) is kept and retried by the station, and the step
+  // completes once it is stored: ask for the state until it has, then show where the participant is.
+  let waiting = null;
+  function awaitSaved(state) {
+    if (waiting !== null || !state) return;
+    waiting = setInterval(async () => {
+      try {
+        const now = await call("state", undefined, { participant });
+        if (now.index !== state.index) { clearInterval(waiting); waiting = null; render(now); }
+      } catch (e) { /* the station is away for a moment: ask again */ }
+    }, 2000);
   }
 
   async function refresh() {
