@@ -21,6 +21,20 @@ def test_valid_record_round_trips(make_record, tmp_path: Path) -> None:
     assert read_sequences(tmp_path / "a.jsonl").sequences[0].to_dict() == seq.to_dict()
 
 
+def test_a_failed_write_leaves_the_old_file_and_no_partial_one(make_record, tmp_path: Path) -> None:
+    seq = ControlSequence.from_dict(make_record())
+    path = tmp_path / "a.jsonl"
+    write_sequences(path, [seq])
+
+    def failing():
+        yield seq
+        raise OSError(28, "No space left on device")
+
+    with pytest.raises(OSError, match="No space left"):
+        write_sequences(path, failing())
+    assert [p.name for p in tmp_path.iterdir()] == ["a.jsonl"] and len(read_sequences(path).sequences) == 1
+
+
 def _bad(make_record, **fields):
     return make_record(**fields)
 

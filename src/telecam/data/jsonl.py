@@ -79,14 +79,19 @@ def dumps(seq: ControlSequence) -> str:
 
 
 def write_sequences(path: str | Path, sequences: Iterable[ControlSequence]) -> int:
-    """Write records to ``path`` (overwriting), one per line; returns how many."""
+    """Write records to ``path`` (overwriting; written aside and renamed, so ``path`` is never
+    half-written, and nothing is left behind when writing fails), one per line; returns how many."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     n = 0
     tmp = path.with_name(path.name + ".tmp")
-    with tmp.open("w", encoding="utf-8") as f:
-        for seq in sequences:
-            f.write(dumps(seq) + "\n")
-            n += 1
-    tmp.replace(path)
+    try:
+        with tmp.open("w", encoding="utf-8") as f:
+            for seq in sequences:
+                f.write(dumps(seq) + "\n")
+                n += 1
+        tmp.replace(path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)  # a full disk leaves no half-written file behind
+        raise
     return n

@@ -161,8 +161,8 @@ class Station:
 
     def _commit(self, record: ControlSequence, outbox: Outbox | None) -> None:
         post = None if outbox is None else (lambda m: outbox.post(m, None))
-        if len(self.unsaved):  # keep the order: behind the ones still waiting
-            self.unsaved.keep(record, post, sqlite3.OperationalError("waiting behind earlier unsaved records"))
+        if len(self.unsaved):  # keep the order: behind the ones still waiting, told why they wait
+            self.unsaved.keep(record, post, self.unsaved.last_error or sqlite3.OperationalError("waiting"))
             return
         try:
             row = self.store.add(record)

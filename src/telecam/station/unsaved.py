@@ -74,6 +74,8 @@ class Unsaved(Generic[T]):
         self.spilled: list[Path] = []
         self._spills = 0
         self.saved_late = 0
+        self.last_error: sqlite3.Error | None = None
+        """The database's last refusal (what the items queued behind it are told too)."""
 
     def __len__(self) -> int:
         with self._lock:
@@ -81,6 +83,7 @@ class Unsaved(Generic[T]):
 
     def keep(self, item: T, post: Post | None, error: sqlite3.Error) -> None:
         """Keep ``item`` (refused with ``error``) and tell its page it is not saved yet."""
+        self.last_error = error
         with self._lock:
             self._items.append((item, post))
             overflow = [self._items.popleft() for _ in range(len(self._items) - MAX_UNSAVED)]
