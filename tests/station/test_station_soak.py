@@ -20,7 +20,7 @@ def test_the_soak_command_drives_sessions_and_accounts_for_every_record(
 ) -> None:
     model = make_tiny_model(tmp_path / "model")
     argv = ["station-soak", "--sessions", "2", "--minutes", "0.15", "--warmup-s", "1", "--width", "64",
-            "--height", "36", "--model", str(model), "--json"]  # fmt: skip
+            "--height", "36", "--model", str(model), "--kill-trainer-s", "2", "--json"]  # fmt: skip
     assert main(argv) == 0
     r = json.loads(capsys.readouterr().out)
     assert r["settings"]["sessions"] == 2 and len(r["sessions"]) == 2
@@ -30,9 +30,11 @@ def test_the_soak_command_drives_sessions_and_accounts_for_every_record(
     assert rec["lost_acknowledged"] == rec["lost_made"] == 0 and rec["fallback_files"] == []
     assert r["delay_ms"]["n"] >= 4 and r["delay_ms"]["p95"] > 0
     assert r["rss_mib"]["start"] > 0 and r["rss_mib"]["end"] > 0 and r["rss_mib"]["growth_pct"] is not None
-    assert r["trainer"]["restarts"] == 0 and r["trainer"]["gave_up"] is False  # the trainer was on
+    killed = r["trainer_killed"]  # the trainer was on, and SIGKILLed 2 s in: both pages were told
+    assert killed["killed_pid"] > 0 and killed["pages_told"] >= 2 and r["trainer"]["deaths"] == 1
     assert r["server"]["stopped_whole"] and r["server"]["stop_s"] < 15
-    assert r["errors"]["clients"] == [] and r["errors"]["server_log_count"] == 0
+    assert r["errors"]["clients"] == []
+    assert r["errors"]["server_log"] and all("trainer" in line for line in r["errors"]["server_log"])
     text = format_soak(r)  # the same figures as text
     assert f"records: {rec['made']} made, {rec['acknowledged']} acknowledged, {rec['stored']} stored" in text
 

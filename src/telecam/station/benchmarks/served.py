@@ -112,7 +112,7 @@ def launch(args: Sequence[str], *, model: str | None, trainer: bool, db: Path | 
         if seed_records:
             seed_database(db, seed_records)
         cmd = [sys.executable, "-m", "telecam", "serve", "--port", str(port), "--db", str(db), "--model", folder,
-               "--token", token, *args]  # fmt: skip
+               f"--token={token}", *args]  # fmt: skip
         if trainer and model is None:
             cmd += ["--train-data", str(Path(folder) / DEMONSTRATIONS_FILE)]
         elif not trainer:

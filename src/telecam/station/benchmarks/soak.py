@@ -13,7 +13,8 @@ It reports:
   back), stored (read back from the database after the server ended) and in fallback files;
   the acknowledged ones neither stored nor in a fallback file are *lost*;
 - the server's **RSS** (``/proc/PID/status``, MiB) when the warm-up ended and at the end, and
-  its growth in %; the **trainer**'s restarts, deaths and checkpoints (``/api/stats``);
+  its growth in %; the **trainer**'s restarts, deaths and checkpoints (``/api/stats``); with
+  ``kill_trainer_s``, the trainer SIGKILLed that many seconds in and the time until a new one runs;
 - how long the server took to end after SIGTERM, whether its shutdown was whole (the station's
   last log line; uvicorn then re-raises the SIGTERM, so the exit code is -15), and every **error**: what
   the clients saw, what the station told the pages, and the server log's ``ERROR`` lines and
@@ -26,14 +27,18 @@ import asyncio
 import dataclasses
 import os
 import platform
+import signal
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from telecam.errors import ConfigError
 from telecam.station.benchmarks.soak_client import SoakSession, longest_below
 from telecam.station.config import StationConfig
+
+if TYPE_CHECKING:
+    from telecam.station.benchmarks.served import ServedStation
 
 __all__ = ["MIN_FPS", "SoakSettings", "format_soak", "run_soak"]
 
@@ -68,10 +73,19 @@ class SoakSettings:
     db: str | None = field(
         default=None, metadata={"help": "the station's database (default: a throw-away one)", "metavar": "FILE"}
     )
+    kill_trainer_s: float | None = field(
+        default=None,
+        metadata={
+            "help": "SIGKILL the online trainer this many seconds in, and time its restart",
+            "metavar": "S",
+        },
+    )
 
     def __post_init__(self) -> None:
         if self.sessions is not None and not 1 <= self.sessions <= 64:
             raise ConfigError(f"station-soak: sessions must be 1..64, got {self.sessions}")
+        if self.kill_trainer_s is not None and not (self.trainer and self.kill_trainer_s >= 0):
+            raise ConfigError(f"station-soak: kill-trainer-s needs the trainer and S >= 0, got {self.kill_trainer_s}")
         if not (self.minutes > 0 and self.warmup_s >= 0):
             raise ConfigError(f"station-soak: need minutes > 0 and warm-up >= 0; got {self.minutes}, {self.warmup_s}")
 
@@ -102,20 +116,46 @@ def _cpu() -> str:
     return platform.processor() or platform.machine()
 
 
-async def _drive(clients: list[SoakSession], deadline: float, pid: int, rss: list[tuple[float, float]]) -> None:
+async def _kill_trainer(station: ServedStation, after_s: float, out: dict[str, Any]) -> None:
+    """SIGKILL the station's trainer ``after_s`` seconds in; note in ``out`` its pid and how long
+    until ``/api/stats`` shows a new one running (``restarted_s``)."""
+    await asyncio.sleep(after_s)
+    trainer = (await asyncio.to_thread(station.get, "/api/stats", 10.0)).get("trainer") or {}
+    if not trainer.get("running"):
+        out["error"] = f"no trainer running {after_s:g} s in to kill"
+        return
+    pid = int(trainer["pid"])
+    os.kill(pid, signal.SIGKILL)
+    killed = time.monotonic()
+    out["killed_pid"] = pid
+    while True:
+        await asyncio.sleep(0.5)
+        trainer = (await asyncio.to_thread(station.get, "/api/stats", 10.0)).get("trainer") or {}
+        if trainer.get("running") and trainer.get("pid") != pid:
+            out.update(restarted_s=round(time.monotonic() - killed, 1), new_pid=trainer["pid"])
+            return
+
+
+async def _drive(
+    clients: list[SoakSession], deadline: float, station: ServedStation, rss: list[tuple[float, float]],
+    kill: tuple[float, dict[str, Any]] | None,
+) -> None:  # fmt: skip
     async def sample() -> None:
         while True:
-            value = _rss_mib(pid)
+            value = _rss_mib(station.process.pid)
             if value is not None:
                 rss.append((time.monotonic(), value))
             await asyncio.sleep(RSS_EVERY_S)
 
-    sampler = asyncio.create_task(sample())
+    helpers = [asyncio.create_task(sample())]
+    if kill is not None:
+        helpers.append(asyncio.create_task(_kill_trainer(station, *kill)))
     try:
         await asyncio.gather(*(c.run(deadline) for c in clients))
     finally:
-        sampler.cancel()
-        await asyncio.gather(sampler, return_exceptions=True)
+        for task in helpers:
+            task.cancel()
+        await asyncio.gather(*helpers, return_exceptions=True)
 
 
 def _stored_ids(db: Path, pid: int) -> tuple[set[str], set[str], list[str]]:
@@ -170,7 +210,9 @@ def run_soak(settings: SoakSettings) -> dict[str, Any]:
         start = began + settings.warmup_s
         end = start + 60.0 * settings.minutes
         rss: list[tuple[float, float]] = []
-        asyncio.run(_drive(clients, end, pid, rss))
+        killed: dict[str, Any] = {}
+        kill = None if settings.kill_trainer_s is None else (settings.kill_trainer_s, killed)
+        asyncio.run(_drive(clients, end, station, rss, kill))
         rss_end = _rss_mib(pid)
         stats = station.get("/api/stats", 10.0)
         stop_s = station.stop()
@@ -206,6 +248,7 @@ def run_soak(settings: SoakSettings) -> dict[str, Any]:
             "growth_pct": None if not (rss_start and rss_end) else round(100 * (rss_end / rss_start - 1), 1),
         },
         "trainer": {k: trainer.get(k) for k in ("running", "restarts", "deaths", "gave_up", "latest_version")},
+        "trainer_killed": None if kill is None else {**killed, "pages_told": sum("trainer" in m for m in told)},
         "model_swaps": stats.get("model_swaps"),
         "server": {"stop_s": round(stop_s, 2), "exit_code": exit_code, "stopped_whole": STOPPED in output},
         "errors": {
@@ -235,14 +278,19 @@ def format_soak(r: dict[str, Any]) -> str:
         lines.append(f"input-to-frame over {d['n']} presses: p50 {d['p50']:.1f} ms, p95 {d['p95']:.1f} ms, "
                      f"max {d['max']:.1f} ms")  # fmt: skip
     lines.append(f"records: {rec['made']} made, {rec['acknowledged']} acknowledged, {rec['stored']} stored, "
-                 f"{rec['in_fallback']} in fallback files; lost: {rec['lost_acknowledged']} acknowledged, "
-                 f"{rec['lost_made']} made")  # fmt: skip
+                 f"{rec['in_fallback']} in fallback files, {rec['saved_late']} saved late; lost: "
+                 f"{rec['lost_acknowledged']} acknowledged, {rec['lost_made']} made")  # fmt: skip
     lines.append(f"server RSS: {rss['start']} MiB after the warm-up, {rss['end']} MiB at the end "
                  f"({rss['growth_pct']:+.1f} %); {rss['idle']} MiB before any session" if rss["growth_pct"] is not None
                  else f"server RSS: {rss}")  # fmt: skip
     lines.append(f"trainer: restarts {tr['restarts']}, deaths {tr['deaths']}, gave up {tr['gave_up']}, latest "
                  f"checkpoint {tr['latest_version']}; {r['model_swaps']} model swaps")  # fmt: skip
     how = "its shutdown complete" if srv["stopped_whole"] else "without completing its shutdown"
+    if r["trainer_killed"] is not None:
+        k = r["trainer_killed"]
+        what = k.get("error") or f"pid {k.get('killed_pid')}"
+        lines.append(f"trainer SIGKILLed: {what}; a new one running {k.get('restarted_s', 'never')} s later; "
+                     f"{k['pages_told']} trainer messages to the pages")  # fmt: skip
     lines.append(f"server ended {srv['stop_s']:.1f} s after SIGTERM, {how} (exit code {srv['exit_code']})")
     lines.append(f"errors: {len(err['clients'])} in the clients, {err['told_pages']} told to the pages, "
                  f"{err['server_log_count']} in the server log")  # fmt: skip
