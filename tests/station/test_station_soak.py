@@ -33,7 +33,7 @@ def test_the_soak_command_drives_sessions_and_accounts_for_every_record(
     killed = r["trainer_killed"]  # the trainer was on, and SIGKILLed 2 s in: both pages were told
     assert killed["killed_pid"] > 0 and killed["pages_told"] >= 2 and r["trainer"]["deaths"] == 1
     assert r["server"]["stopped_whole"] and r["server"]["stop_s"] < 15
-    assert r["errors"]["clients"] == []
+    assert r["errors"]["clients"] == [] and r["errors"]["server"] == []
     assert r["errors"]["server_log"] and all("trainer" in line for line in r["errors"]["server_log"])
     text = format_soak(r)  # the same figures as text
     assert f"records: {rec['made']} made, {rec['acknowledged']} acknowledged, {rec['stored']} stored" in text

@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import platform
 import secrets
 import subprocess
 import sys
@@ -25,7 +26,7 @@ from typing import Any
 
 from telecam.errors import ConfigError
 
-__all__ = ["STARTUP_TIMEOUT_S", "STOP_TIMEOUT_S", "ServedStation", "get_json", "launch", "seed_database"]
+__all__ = ["STARTUP_TIMEOUT_S", "STOP_TIMEOUT_S", "ServedStation", "cpu_name", "get_json", "launch", "seed_database"]
 
 STARTUP_TIMEOUT_S = 120.0
 STOP_TIMEOUT_S = 20.0
@@ -57,6 +58,16 @@ class ServedStation:
         """What the server printed and logged so far."""
         return self.log.read_text(errors="replace") if self.log.exists() else ""
 
+    def rss_mib(self) -> float | None:
+        """The server process's resident set size (``/proc/PID/status``, MiB), or ``None`` when it is gone."""
+        try:
+            for line in Path(f"/proc/{self.process.pid}/status").read_text().splitlines():
+                if line.startswith("VmRSS:"):
+                    return round(int(line.split()[1]) / 1024, 1)
+        except OSError:
+            return None
+        return None
+
     def stop(self, timeout_s: float = STOP_TIMEOUT_S) -> float:
         """SIGTERM, and SIGKILL if it has not ended within ``timeout_s``; the seconds it took to end
         (``process.returncode`` then says how: 0, or -9 when it had to be killed)."""
@@ -69,6 +80,17 @@ class ServedStation:
                 self.process.kill()
                 self.process.wait(5)
         return time.monotonic() - start
+
+
+def cpu_name() -> str:
+    """The CPU's model name (``/proc/cpuinfo``), or what :mod:`platform` knows."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
 
 
 def _wait_healthy(station: ServedStation) -> None:

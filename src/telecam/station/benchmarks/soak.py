@@ -26,7 +26,6 @@ from __future__ import annotations
 import asyncio
 import dataclasses
 import os
-import platform
 import signal
 import time
 from dataclasses import asdict, dataclass, field
@@ -94,28 +93,6 @@ class SoakSettings:
         return _station_default("max_sessions") if self.sessions is None else self.sessions
 
 
-def _rss_mib(pid: int) -> float | None:
-    """The resident set size of process ``pid`` (MiB), or ``None`` when it is gone."""
-    try:
-        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-            if line.startswith("VmRSS:"):
-                return round(int(line.split()[1]) / 1024, 1)
-    except OSError:
-        return None
-    return None
-
-
-def _cpu() -> str:
-    """The CPU's model name (``/proc/cpuinfo``), or what :mod:`platform` knows."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
 async def _kill_trainer(station: ServedStation, after_s: float, out: dict[str, Any]) -> None:
     """SIGKILL the station's trainer ``after_s`` seconds in; note in ``out`` its pid and how long
     until ``/api/stats`` shows a new one running (``restarted_s``)."""
@@ -142,7 +119,7 @@ async def _drive(
 ) -> None:  # fmt: skip
     async def sample() -> None:
         while True:
-            value = _rss_mib(station.process.pid)
+            value = station.rss_mib()
             if value is not None:
                 rss.append((time.monotonic(), value))
             await asyncio.sleep(RSS_EVERY_S)
@@ -194,7 +171,7 @@ def _log_errors(text: str) -> list[str]:
 def run_soak(settings: SoakSettings) -> dict[str, Any]:
     """Run the soak (see the module docstring); a JSON-ready dict of the figures."""
     from telecam.station.bench import summary
-    from telecam.station.benchmarks.served import launch
+    from telecam.station.benchmarks.served import cpu_name, launch
     from telecam.station.service import STOPPED
 
     n = settings.n_sessions
@@ -204,7 +181,7 @@ def run_soak(settings: SoakSettings) -> dict[str, Any]:
     db = None if settings.db is None else Path(settings.db)
     with launch(args, model=settings.model, trainer=settings.trainer, db=db) as station:
         pid = station.process.pid
-        rss_idle = _rss_mib(pid)
+        rss_idle = station.rss_mib()
         clients = [SoakSession(station.base, station.token, i) for i in range(n)]
         began = time.monotonic()
         start = began + settings.warmup_s
@@ -213,8 +190,13 @@ def run_soak(settings: SoakSettings) -> dict[str, Any]:
         killed: dict[str, Any] = {}
         kill = None if settings.kill_trainer_s is None else (settings.kill_trainer_s, killed)
         asyncio.run(_drive(clients, end, station, rss, kill))
-        rss_end = _rss_mib(pid)
-        stats = station.get("/api/stats", 10.0)
+        rss_end = station.rss_mib()
+        died = station.process.poll()  # the server ended during the run: that is an error to report
+        try:
+            stats = station.get("/api/stats", 10.0)
+            unanswered = None
+        except (OSError, ValueError) as e:
+            stats, unanswered = {}, f"/api/stats did not answer at the end: {e}"
         stop_s = station.stop()
         exit_code = station.process.returncode
         stored, fallback, files = _stored_ids(station.db, pid)
@@ -252,13 +234,14 @@ def run_soak(settings: SoakSettings) -> dict[str, Any]:
         "model_swaps": stats.get("model_swaps"),
         "server": {"stop_s": round(stop_s, 2), "exit_code": exit_code, "stopped_whole": STOPPED in output},
         "errors": {
+            "server": [e for e in (unanswered, None if died is None else f"the server ended by itself ({died})") if e],
             "clients": [f for c in clients for f in c.failures],
             "told_pages": len(told),
             "told_examples": sorted(set(told))[:5],
             "server_log": log_errors[:20],
             "server_log_count": len(log_errors),
         },
-        "machine": {"cpus": os.cpu_count(), "cpu": _cpu(), "load_average_1m": load},
+        "machine": {"cpus": os.cpu_count(), "cpu": cpu_name(), "load_average_1m": load},
     }
 
 
@@ -292,9 +275,9 @@ def format_soak(r: dict[str, Any]) -> str:
         lines.append(f"trainer SIGKILLed: {what}; a new one running {k.get('restarted_s', 'never')} s later; "
                      f"{k['pages_told']} trainer messages to the pages")  # fmt: skip
     lines.append(f"server ended {srv['stop_s']:.1f} s after SIGTERM, {how} (exit code {srv['exit_code']})")
-    lines.append(f"errors: {len(err['clients'])} in the clients, {err['told_pages']} told to the pages, "
-                 f"{err['server_log_count']} in the server log")  # fmt: skip
-    lines += [f"  {e}" for e in [*err["clients"][:5], *err["told_examples"], *err["server_log"][:5]]]
+    lines.append(f"errors: {len(err['server'])} of the server, {len(err['clients'])} in the clients, "
+                 f"{err['told_pages']} told to the pages, {err['server_log_count']} in the server log")  # fmt: skip
+    lines += [f"  {e}" for e in [*err["server"], *err["clients"][:5], *err["told_examples"], *err["server_log"][:5]]]
     m = r["machine"]
     lines.append(f"machine: {m['cpu']}, {m['cpus']} CPUs (load average {m['load_average_1m']} before the run)")
     return "\n".join(lines)
