@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 import httpx
+import pytest
 from websockets.typing import Origin
 
 from telecam.geometry import Viewpoint
@@ -19,6 +20,7 @@ from telecam.lab.store import StudyStore
 from telecam.lab.web.config import StudyConfig
 from telecam.lab.web.desk import StudyDesk
 from telecam.lab.web.routes import StudyExtension
+from telecam.station.bench import CHROMIUM
 from telecam.station.config import StationConfig
 from telecam.station.server import ThreadedServer
 from telecam.station.service import Station
@@ -124,3 +126,33 @@ def test_a_refused_trial_is_said_in_the_video_and_its_study_message_comes_once_s
         assert any("not saved yet (database or disk is full)" in t for t in told)
         assert done is not None and done["completed"] == at and done["index"] == at + 1
         assert _index(srv, "P05") == at + 1
+
+
+@pytest.mark.browser
+@pytest.mark.skipif(not Path(CHROMIUM).exists(), reason="needs Debian's chromium at /usr/bin/chromium")
+def test_the_page_says_not_saved_yet_and_moves_on_once_the_answers_are_stored(browser: Any, tmp_path: Path) -> None:
+    from telecam.lab.questionnaires import TLX
+
+    with study_server(tmp_path) as (srv, desk):
+        at = advance(srv, "P06", "questionnaire")["index"]
+        disk = FullDisk(desk.store.add_answers)
+        desk.store.add_answers = disk  # type: ignore[method-assign]
+        ctx = browser.new_context(viewport={"width": 1280, "height": 800})
+        try:
+            page = ctx.new_page()
+            errors: list[str] = []
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(f"{srv.base}/study?participant=P06&token={TOKEN}")
+            page.wait_for_function(f"window.telecamStudy.state && window.telecamStudy.state.index === {at}",
+                                   timeout=20_000)  # fmt: skip
+            for item in TLX.items:
+                page.check(f'input[name="{item.key}"][value="{TLX_ANSWERS[item.key]}"]')
+            page.click("#next")
+            page.wait_for_function("window.telecamStudy.errors.some(e => e.includes('not saved yet'))", timeout=20_000)
+            assert "database or disk is full" in page.inner_text("#error")
+            assert page.evaluate("window.telecamStudy.state.index") == at  # still at the questionnaire
+            disk.full = False  # space returns: the station stores the kept answers, the page moves on by itself
+            page.wait_for_function(f"window.telecamStudy.state.index === {at + 1}", timeout=30_000)
+            assert errors == []
+        finally:
+            ctx.close()
