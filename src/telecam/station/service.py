@@ -41,6 +41,8 @@ log = logging.getLogger("telecam.station")
 POLL_S = 0.25
 """Seconds between the background thread's looks for due swaps."""
 REAP_EVERY_S = 5.0
+STOPPED = "the station stopped"
+"""The log line :meth:`Station.stop` ends with (what a benchmark looks for: the shutdown was whole)."""
 
 
 class Station:
@@ -149,6 +151,7 @@ class Station:
         self.store.close()
         if self.robot is not None:
             self.robot.close()
+        log.info("%s: %d records stored this run", STOPPED, self.recorded_this_run)
 
     # -- sessions ---------------------------------------------------------------------------------------
     def _new_handle(self, sid: str) -> SessionHandle:
@@ -167,8 +170,8 @@ class Station:
 
     def _commit(self, record: ControlSequence, outbox: Outbox | None) -> None:
         post = None if outbox is None else (lambda m: outbox.post(m, None))
-        if len(self.unsaved):  # keep the order: behind the ones still waiting
-            self.unsaved.keep(record, post, sqlite3.OperationalError("waiting behind earlier unsaved records"))
+        if len(self.unsaved):  # keep the order: behind the ones still waiting, told why they wait
+            self.unsaved.keep(record, post, self.unsaved.last_error or sqlite3.OperationalError("waiting"))
             return
         try:
             row = self.store.add(record)
