@@ -11,11 +11,16 @@ import numpy as np
 
 from telecam.data.record import ControlSequence
 from telecam.data.state import ManipulationState
+from telecam.data.video import videos_folder
 from telecam.geometry import Viewpoint
 from telecam.lifecycle.serving import ServingModel
 from telecam.model.api import ScoredView
 from telecam.station.config import StationConfig
+from telecam.station.protocol import Request, Reset, Toggle, unpack_frame
+from telecam.station.runner import SessionRunner
 from telecam.station.session import Session
+from telecam.station.streaming import LatestFrame, Outbox
+from telecam.station.video import VideoStore
 
 TINY_CONFIG = {"hidden": (32, 32), "motion_hidden": 16, "motion_dim": 8, "n_sphere": 300}
 """A model small enough to train in about a second (the station does not care how good it is)."""
@@ -113,3 +118,51 @@ def hold_keys(page: Any, *keys: str, ms: int) -> None:
     page.wait_for_timeout(ms)
     for key in reversed(keys):
         page.keyboard.up(key)
+
+
+class ShownFrames(LatestFrame):
+    """A frame slot that keeps every frame put in it (what the page was sent): ``(header, jpeg)``."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.shown: list[tuple[Any, bytes]] = []
+
+    def put(self, data: bytes) -> int:
+        self.shown.append(unpack_frame(data))
+        return super().put(data)
+
+
+def record_attempts(
+    folder: Path, attempts: int = 2, *, budget_mb: float = 100.0, ticks: int = 12, **config: Any
+) -> tuple[list[ControlSequence], list[list[tuple[Any, bytes]]], VideoStore, list[str]]:
+    """Run a session with a video recorder through ``attempts`` pick attempts (a few idle ticks, a
+    view request, ``ticks`` ticks of flight, the final action, a new trial), ticked by its runner as
+    the station ticks it. Returns the records, the frames the page was sent during each attempt,
+    the store (flushed; files under ``folder/s.db.videos``) and the notices the store gave."""
+    notices: list[str] = []
+    store = VideoStore(videos_folder(folder / "s.db"), budget_bytes=int(budget_mb * 2**20), fps=30.0,
+                       notify=notices.append)  # fmt: skip
+    frames = ShownFrames()
+    h = Harness(**config)
+    h.session = Session("S" * 22, h.config, h.serving, record=h.records.append, post=h.post, video=store.recorder())
+    runner = SessionRunner(h.session, fps=30.0, quality=80, frames=frames, outbox=Outbox())
+    black = b""
+    per_attempt: list[list[tuple[Any, bytes]]] = []
+    seq = 0
+    with h:
+        for _ in range(attempts):
+            start = len(frames.shown) - 1 if per_attempt else 0  # the frame of the tick that began the trial
+            script = [None] * 4 + [Request(seq + 1)] + [None] * ticks + [Toggle(seq + 2)]
+            seq += 2
+            for message in script:
+                if message is not None:
+                    h.session.submit(message)
+                before = len(h.records)
+                runner.tick(1 / 30, black)
+                if len(h.records) > before:
+                    per_attempt.append(frames.shown[start:-1])
+            seq += 1
+            h.session.submit(Reset(seq))
+            runner.tick(1 / 30, black)
+    store.flush()
+    return h.records, per_attempt, store, notices

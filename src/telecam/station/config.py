@@ -52,7 +52,8 @@ class StationConfig:
     trainer), ``train_epochs`` per round (by default ``TrainConfig``'s), ``train_data`` (extra
     JSONL records the trainer learns from besides the database; ``None``: the default model's
     demonstrations when that model serves), ``checkpoints`` (folder of the trainer's checkpoints;
-    ``None``: beside ``db``).
+    ``None``: beside ``db``). ``video``: record the operator's video of every attempt beside the
+    database (:mod:`telecam.station.video`), until its folder holds ``video_budget_mb`` megabytes.
 
     A field's ``metadata`` holds its flag's ``help`` (``{default}`` filled in) and ``metavar``:
     the ``telecam serve`` flags are made from them (:mod:`telecam.cli.fields`); a field without
@@ -104,6 +105,14 @@ class StationConfig:
     alternatives: int = field(default=3, metadata={"help": "distinct views per request (N key)"})
     randomize: bool = field(default=False, metadata={"help": "random cube layouts at each trial (Study 2)"})
     seed: int = field(default=0, metadata={"help": "seed of the sessions' random generators (and a study's)"})
+    video: bool = field(default=True, metadata={"help": "no recording of the operator's video (DB.videos/)"})
+    video_budget_mb: float = field(
+        default=4096.0,
+        metadata={
+            "help": "the videos' folder may hold this many MB; then recording stops (default {default:g})",
+            "metavar": "MB",
+        },
+    )
     session_ttl_s: float = 600.0
     gripper_speed: float = 0.08
     yaw_rate: float = 0.8
@@ -137,6 +146,7 @@ class StationConfig:
         if self.device not in DEVICES:
             raise UnknownChoiceError("station device", self.device, DEVICES)
         _number_in(self, "fps", 1.0, 120.0)
+        _number_in(self, "video_budget_mb", 0.0, 1e7)
         _number_in(self, "session_ttl_s", 0.0, 86_400.0)
         _number_in(self, "gripper_speed", 1e-3, 0.25)
         _number_in(self, "yaw_rate", 1e-3, 1.5)
@@ -147,7 +157,7 @@ class StationConfig:
             raise UnknownChoiceError("task", self.task, TASKS)
         if self.mode not in MODES:
             raise UnknownChoiceError("camera mode", self.mode, MODES)
-        for name in ("randomize", "train"):
+        for name in ("randomize", "train", "video"):
             check_flag(f"station: {name}", getattr(self, name))
         check_int("station: seed", self.seed, 0)
         for name in ("db", "model", "train_data", "checkpoints"):
@@ -159,6 +169,13 @@ class StationConfig:
     def checkpoint_dir(self) -> Path:
         """Where the online trainer writes its checkpoints."""
         return self.checkpoints if self.checkpoints is not None else self.db.with_name(self.db.name + ".models")
+
+    @property
+    def video_dir(self) -> Path:
+        """Where the operator's videos go: ``DB.videos`` beside the database."""
+        from telecam.data.video import videos_folder
+
+        return videos_folder(self.db)
 
     @property
     def url_host(self) -> str:

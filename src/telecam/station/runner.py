@@ -17,6 +17,7 @@ from telecam.station.outbound import Error
 from telecam.station.protocol import FrameHeader, pack_frame
 from telecam.station.session import Session
 from telecam.station.streaming import FramePacer, LatestFrame, Outbox, RateMeter, encode_jpeg
+from telecam.station.video import frame_row
 
 __all__ = ["SessionRunner"]
 
@@ -43,7 +44,7 @@ class SessionRunner:
         self.ready = threading.Event()
         """Set once the session is open (or failed to open: see :attr:`error`)."""
         self.error: BaseException | None = None
-        self.timing_ms = {"step": 0.0, "render": 0.0, "encode": 0.0}
+        self.timing_ms = {"step": 0.0, "render": 0.0, "encode": 0.0, "record": 0.0}
         """Running averages of the time per tick, milliseconds."""
         self._stop = threading.Event()
         self._wake = threading.Event()
@@ -106,7 +107,7 @@ class SessionRunner:
                 if self._stop.is_set():
                     break
                 try:
-                    self._tick(now - last, black)
+                    self.tick(now - last, black)
                     failures = 0
                 except Exception:
                     failures += 1
@@ -122,17 +123,25 @@ class SessionRunner:
         finally:
             session.close()
 
-    def _tick(self, elapsed: float, black: bytes) -> None:
+    def tick(self, elapsed: float, black: bytes) -> None:
+        """One tick (the thread's, or a test's): step ``elapsed`` seconds, render, encode, publish
+        the frame (``black`` while masked) and hand it to the session's video recorder."""
         t0 = time.perf_counter()
         self.session.step(elapsed)
         t1 = time.perf_counter()
         frame = self.session.render()
         t2 = time.perf_counter()
         jpeg = black if frame is None else encode_jpeg(frame, self.quality)
-        t3 = time.perf_counter()
+        t_enc = time.perf_counter()
         self._frame += 1
         header = FrameHeader(self._frame, self.session.applied_seq, frame is None, time.time() * 1e3)
         self.frames.put(pack_frame(header, jpeg))
         self.produced.tick()
-        for key, ms in (("step", t1 - t0), ("render", t2 - t1), ("encode", t3 - t2)):
+        t3 = time.perf_counter()
+        video = self.session.video
+        if video is not None and video.recording:
+            c = self.session.config
+            video.frame(jpeg, frame_row(self.session, header.time_ms), (c.width, c.height))
+        t4 = time.perf_counter()
+        for key, ms in (("step", t1 - t0), ("render", t2 - t1), ("encode", t_enc - t2), ("record", t4 - t3)):
             self.timing_ms[key] += SMOOTHING * (1e3 * ms - self.timing_ms[key])

@@ -32,6 +32,7 @@ from telecam.station.session import Session
 from telecam.station.sessions import SessionHandle, SessionRegistry, new_handle
 from telecam.station.streaming import Outbox, RateMeter
 from telecam.station.unsaved import UnsavedRecords
+from telecam.station.video import VideoStore
 
 __all__ = ["Station"]
 
@@ -64,6 +65,10 @@ class Station:
         self.run_id = secrets.token_hex(3)
         self.store = SequenceStore(config.db)
         self.unsaved = UnsavedRecords(config.db)
+        self.videos: VideoStore | None = None
+        if config.video:
+            self.videos = VideoStore(config.video_dir, budget_bytes=int(config.video_budget_mb * 2**20),
+                                     fps=config.fps, notify=self._tell_every_page)  # fmt: skip
         out = config.checkpoint_dir
         self.serving = ServingModel(
             predictor,
@@ -139,6 +144,8 @@ class Station:
             self._writer.submit(self._retry_unsaved)  # a last try
         self._writer.shutdown(wait=True)
         self.unsaved.spill()  # what the database still refuses goes to a file beside it, never lost
+        if self.videos is not None:
+            self.videos.close()
         self.store.close()
 
     # -- sessions ---------------------------------------------------------------------------------------
@@ -146,8 +153,9 @@ class Station:
         self._sessions_made += 1
 
         def build(outbox: Outbox, seed: int) -> Session:
+            video = None if self.videos is None else self.videos.recorder()
             return Session(sid, self.config, self.serving, record=lambda r: self.record(r, outbox), post=outbox.post,
-                           run_id=self.run_id, seed=seed)  # fmt: skip
+                           run_id=self.run_id, seed=seed, video=video)  # fmt: skip
 
         return new_handle(self.config, build, self._sessions_made)
 
@@ -168,6 +176,8 @@ class Station:
             return
         except TelecamError as e:
             log.error("record %s not stored: %s", record.id, e)
+            if self.videos is not None and "video" in record.meta:
+                self.videos.discard(record.meta["video"])  # no video without its record
             if outbox is not None:
                 outbox.post(Error(message=f"record not stored: {e}").dump(), None)
             return
@@ -186,6 +196,11 @@ class Station:
     def _retry_unsaved(self) -> None:
         """In the writer thread: store the kept records, oldest first, while the store takes them."""
         self.unsaved.retry(self.store.add, lambda r, row, post: self._saved(r, row, post, late=True))
+
+    def _tell_every_page(self, text: str) -> None:
+        for registry in self.registries():
+            for h in registry.handles():
+                h.outbox.post(Error(message=text).dump(), None)
 
     def _poll(self) -> None:
         waited = 0.0
@@ -233,6 +248,15 @@ class Station:
             "unsaved": len(self.unsaved),
             "saved_late": self.unsaved.saved_late,
             "unsaved_files": [str(p) for p in self.unsaved.spilled],
+            "video": None
+            if self.videos is None
+            else {
+                "folder": str(self.videos.folder),
+                "bytes": self.videos.used,
+                "budget_bytes": self.videos.budget_bytes,
+                "written": self.videos.written,
+                "stopped": self.videos.stopped,
+            },
             "model_version": self.serving.version,
             "model_swaps": self.serving.swaps,
             "swap_every": self.serving.swap_every,

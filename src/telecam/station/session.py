@@ -55,6 +55,7 @@ from telecam.station.outbound import Rejected, TrialStart
 from telecam.station.protocol import Control, Message, NextView, Request, Reset, Toggle
 from telecam.station.reports import attempt_meta, outcome_message, status_message
 from telecam.station.rules import FreePlay, TrialRules
+from telecam.station.video import VideoRecorder
 
 __all__ = ["Session"]
 
@@ -73,6 +74,7 @@ class Session:
     ``record``: called with each finished attempt's record (the station commits it).
     ``post``: sends a JSON-ready message to the page (``key`` for replaceable ones).
     ``rules``: how the trials go (``None``: :class:`~telecam.station.rules.FreePlay`).
+    ``video``: records the operator's video of each attempt (``None``: none; :mod:`telecam.station.video`).
     """
 
     def __init__(
@@ -87,6 +89,7 @@ class Session:
         seed: int = 0,
         clock: Callable[[], float] = time.monotonic,
         rules: TrialRules | None = None,
+        video: VideoRecorder | None = None,
     ) -> None:
         self.id = sid
         self.config = config
@@ -97,6 +100,7 @@ class Session:
         self._run_id = run_id
         self._rng = np.random.default_rng(seed)
         self._clock = clock
+        self.video = video
         self._inbox: Inbox[TrialRules] = Inbox()
         self.rules: TrialRules = rules if rules is not None else FreePlay(config)
         self.task = self.rules.task or config.task
@@ -182,6 +186,8 @@ class Session:
         self._start_trial()
 
     def close(self) -> None:
+        if self.video is not None:
+            self.video.restart()  # an attempt under way is never recorded, nor its video
         if self.wp is not None:
             self.wp.close()
             self.wp = None
@@ -277,6 +283,8 @@ class Session:
         self.link.reset()
         self.control.owner, self._request, self._next = None, False, False
         self.control.forget_motion()
+        if self.video is not None:
+            self.video.restart()
         self.trial += 1
         self.rules.started(self)
         self._post(TrialStart(trial=self.trial, task=self.task, mode=self.mode).dump(), None)
@@ -293,9 +301,14 @@ class Session:
             return
         meta = attempt_meta(self.mode, self.id[:8], self.trial, self.link.prediction, **self.rules.record_meta())
         record_id = f"station-{self._run_id}-{self.id[:8]}-t{self.trial}-{attempt.action}{len(wp.attempts)}"
+        if self.video is not None:
+            video = self.video.cut(record_id, attempt.request_time, (self.config.width, self.config.height))
+            meta.update({"video": video} if video is not None else {})
         try:
             record = wp.record_attempt(attempt, id=record_id, meta=meta)
         except TelecamError as e:
+            if self.video is not None and "video" in meta:
+                self.video.store.discard(meta["video"])
             self.reject(f"attempt not recorded: {e}")
             self._post(outcome_message(attempt, wp.trial, None, meta.get("model_version")).dump(), None)
         else:

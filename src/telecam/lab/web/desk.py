@@ -99,6 +99,7 @@ class StudyDesk:
         self.serving = station.serving
         self.run_id = station.run_id
         self._record: Record = station.record
+        self._videos = station.videos
         self.store = StudyStore(config.db)
         self.registry = SessionRegistry(max_sessions=config.max_sessions, ttl_s=config.session_ttl_s)  # open_step's
         self._lock = threading.RLock()
@@ -205,8 +206,9 @@ class StudyDesk:
 
         def build(outbox: Outbox, seed: int) -> Session:
             rules = StudyTrial(setup, lambda s, row: self._trial_done(s, row, outbox), self.study.design)
+            video = None if self._videos is None else self._videos.recorder()
             return Session(sid, self.config, self.serving, rules=rules, seed=seed, run_id=self.run_id,
-                           post=outbox.post, record=lambda r: self._record(r, outbox))  # fmt: skip
+                           post=outbox.post, record=lambda r: self._record(r, outbox), video=video)  # fmt: skip
 
         return new_handle(self.config, build, number, self._sessions_made)
 
