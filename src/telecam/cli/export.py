@@ -18,7 +18,8 @@ def register(sub: Any) -> None:
         description="One episode per record: observation.state (the gripper's pose and opening, the camera's "
         "position and viewpoint), action (the camera's next position, who moved it, the final action), the task "
         "as text; meta/info.json, meta/stats.json, meta/tasks.parquet, meta/episodes, data parquet files. "
-        "No video: the records hold no frames. See docs/export.md.",
+        "With observation.images.operator when every record has the operator's recorded video "
+        "(telecam serve records it beside the database). See docs/export.md.",
     )
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--db", metavar="FILE", help="a station database (telecam serve --db)")
@@ -31,13 +32,15 @@ def register(sub: Any) -> None:
 
 
 def cmd_export_lerobot(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
     from telecam.export import export_lerobot, load_records
 
     source = args.db or args.data
     if args.db and args.skip_invalid:
         raise DataError("--skip-invalid applies to --data only (a database's records were validated when stored)")
     seqs = load_records(source, skip_invalid=args.skip_invalid)
-    summary = export_lerobot(seqs, args.out, robot_type=args.robot_type, fps=args.fps)
+    summary = export_lerobot(seqs, args.out, robot_type=args.robot_type, fps=args.fps, videos=Path(source).parent)
     print(f"wrote {summary.episodes} episodes ({summary.frames} frames, {summary.fps} frames/s, "
-          f"{summary.tasks} tasks) from {source} to {summary.out} (LeRobot v3.0)")  # fmt: skip
+          f"{summary.tasks} tasks, {summary.video_note}) from {source} to {summary.out} (LeRobot v3.0)")  # fmt: skip
     return 0

@@ -78,8 +78,11 @@ def _serve_study(config: StationConfig, study: StudyConfig) -> int:
 
 
 def cmd_export(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
     from telecam.data.jsonl import write_sequences
     from telecam.data.sqlite import SequenceStore
+    from telecam.data.video import relocate_video
 
     with SequenceStore(args.db, readonly=True) as store:
         seqs = store.sequences()
@@ -88,11 +91,13 @@ def cmd_export(args: argparse.Namespace) -> int:
     if args.format == "lerobot":
         from telecam.export import export_lerobot
 
-        done = export_lerobot(seqs, args.out)
-        print(f"wrote {done.episodes} episodes ({done.frames} frames, {done.fps} frames/s) "
+        done = export_lerobot(seqs, args.out, videos=Path(args.db).parent)
+        print(f"wrote {done.episodes} episodes ({done.frames} frames, {done.fps} frames/s, {done.video_note}) "
               f"from {args.db} to {done.out} (LeRobot v3.0)")  # fmt: skip
         return 0
-    n = write_sequences(args.out, seqs)
+    out = Path(args.out)
+    seqs = [relocate_video(s, Path(args.db).parent, out.parent) for s in seqs]  # the JSONL still finds the videos
+    n = write_sequences(out, seqs)
     print(f"wrote {n} records from {args.db} to {args.out}")
     return 0
 

@@ -10,10 +10,14 @@
                                                       data file and index range, stats/*
     OUT/data/chunk-000/file-000.parquet               one row per frame
 
-One episode per record (:mod:`telecam.export.episode`: its frames, the features). No video:
-the records hold no frames (``info.json``'s ``video_path`` is null, as LeRobot writes it for a
-dataset without videos). Each episode row also keeps ``telecam/record_id`` and
-``telecam/success``, which LeRobot's loader carries along.
+    OUT/videos/observation.images.operator/chunk-000/file-000.mp4   the operator's video (below)
+
+One episode per record. Where every record has the operator's recorded video (``videos``: the
+folder its ``meta["video"]`` paths start from, the database's), the episode has a frame per video
+frame and ``observation.images.operator`` (:mod:`telecam.export.video`); otherwise one frame per
+trajectory row (:mod:`telecam.export.episode`) and no video (``info.json``'s ``video_path`` null,
+as LeRobot writes a dataset without cameras). Each episode row also keeps ``telecam/record_id``
+and ``telecam/success``, which LeRobot's loader carries along.
 """
 
 from __future__ import annotations
@@ -29,9 +33,11 @@ from typing import Any
 import numpy as np
 
 from telecam.data.record import ControlSequence
+from telecam.data.video import RecordedVideo, recorded_video
 from telecam.errors import ConfigError, DataError
 from telecam.export.episode import ACTION_NAMES, STATE_NAMES, EpisodeFrames, episode_frames, frame_rate
 from telecam.export.stats import aggregate_stats, feature_stats, to_json
+from telecam.export.video import IMAGE_KEY, VIDEO_PATH, VideoFiles, channel_first, image_feature, video_episode
 
 __all__ = ["CODEBASE_VERSION", "ExportSummary", "export_lerobot", "features"]
 
@@ -69,13 +75,29 @@ def features() -> dict[str, dict[str, Any]]:
 
 @dataclass(frozen=True)
 class ExportSummary:
-    """What :func:`export_lerobot` wrote: the folder, episodes, frames, frames per second, tasks."""
+    """What :func:`export_lerobot` wrote: the folder, episodes, frames, frames per second, tasks;
+    ``videos``: the records whose recorded video it holds, ``without_video`` those that had none."""
 
     out: Path
     episodes: int
     frames: int
     fps: int
     tasks: int
+    videos: int = 0
+    without_video: int = 0
+
+    @property
+    def video_note(self) -> str:
+        """What became of the operator's video, in a few words.
+
+        >>> ExportSummary(Path("d"), 3, 30, 30, 1, 0, 1).video_note
+        'no video: 1 of 3 records have none'
+        """
+        if self.videos:
+            return f"the operator's video of all {self.videos}"
+        if 0 < self.without_video < self.episodes:
+            return f"no video: {self.without_video} of {self.episodes} records have none"
+        return "no video"
 
 
 def _hf_features(feats: dict[str, dict[str, Any]]) -> dict[str, Any]:
@@ -141,9 +163,12 @@ def export_lerobot(
     *,
     robot_type: str = "telecam",
     fps: int | None = None,
+    videos: str | Path | None = None,
 ) -> ExportSummary:
     """Write ``sequences`` (one episode each, in order) to the new folder ``out`` as a LeRobot
-    v3.0 dataset; ``fps`` defaults to the records' median rate (:func:`frame_rate`).
+    v3.0 dataset; ``fps`` defaults to the records' median rate (:func:`frame_rate`), or with
+    video to the recording's. ``videos``: the folder the records' video paths start from (the
+    database's; ``None``: no video). With video only when every record has one.
 
     The folder is written beside ``out`` and moved there at the end, so a failed export leaves
     nothing half-written; an existing ``out`` is refused (LeRobot refuses one too).
@@ -158,11 +183,15 @@ def export_lerobot(
         raise DataError("no records to export")
     if out.exists():
         raise ConfigError(f"{out}: already exists; give a new folder for the LeRobot dataset")
-    rate = frame_rate(seqs) if fps is None else int(fps)
+    found = [recorded_video(s, videos) if videos is not None else None for s in seqs]
+    clips = [v for v in found if v is not None] if all(v is not None for v in found) else []
+    rate = (round(clips[0].ref.fps) if clips else frame_rate(seqs)) if fps is None else int(fps)
     if rate < 1:
         raise ConfigError(f"fps must be >= 1, got {fps}")
+    schema = _arrow_schema(features())  # the data files' columns: a video is not one
     feats = features()
-    schema = _arrow_schema(feats)
+    if clips:
+        feats = {IMAGE_KEY: image_feature(clips[0].ref.width, clips[0].ref.height, rate), **feats}
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     try:
@@ -171,8 +200,10 @@ def export_lerobot(
         all_stats = []
         chunk, file, file_bytes, total = 0, 0, 0, 0
         writer: Any = None
+        films = VideoFiles(tmp, clips[0].ref.width, clips[0].ref.height, rate, _next_file) if clips else None
         for i, seq in enumerate(seqs):
-            ep = episode_frames(seq)
+            clip: RecordedVideo | None = clips[i] if clips else None
+            ep = video_episode(seq, clip, rate) if clip is not None else episode_frames(seq)
             task_index = tasks.setdefault(ep.task, len(tasks))
             table = _frame_table(ep, i, total, task_index, schema)
             if writer is not None and file_bytes + table.nbytes >= DATA_FILE_MB * 2**20:
@@ -186,13 +217,17 @@ def export_lerobot(
             writer.write_table(table)
             file_bytes += table.nbytes
             stats = _episode_stats(table)
+            shots: dict[str, Any] = {}
+            if films is not None and clip is not None:
+                shots, stats[IMAGE_KEY] = films.add(seq, clip)
             all_stats.append(stats)
             row: dict[str, Any] = {
                 "episode_index": i, "tasks": [ep.task], "length": len(ep), "data/chunk_index": chunk,
                 "data/file_index": file, "dataset_from_index": total, "dataset_to_index": total + len(ep),
             }  # fmt: skip
+            row.update(shots)
             for key, s in stats.items():
-                for name, value in s.items():
+                for name, value in (channel_first(s) if key == IMAGE_KEY else s).items():
                     row[f"stats/{key}/{name}"] = value.tolist()
             row.update({"meta/episodes/chunk_index": 0, "meta/episodes/file_index": 0,
                         "telecam/record_id": seq.id, "telecam/success": bool(seq.success)})  # fmt: skip
@@ -200,6 +235,8 @@ def export_lerobot(
             total += len(ep)
         if writer is not None:
             writer.close()
+        if films is not None:
+            films.close()
         episodes = pa.Table.from_pydict({k: [r[k] for r in rows] for k in rows[0]})
         path = tmp / EPISODES_PATH.format(chunk_index=0, file_index=0)
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -210,15 +247,18 @@ def export_lerobot(
             "total_frames": total, "total_tasks": len(tasks), "chunks_size": CHUNKS_SIZE,
             "data_files_size_in_mb": DATA_FILE_MB, "video_files_size_in_mb": VIDEO_FILE_MB, "fps": rate,
             "splits": {"train": f"0:{len(seqs)}"}, "data_path": DATA_PATH,
-            "video_path": None, "features": feats,
+            "video_path": VIDEO_PATH if clips else None, "features": feats,
         }  # fmt: skip
         _write_json(info, tmp / "meta/info.json")
-        _write_json(to_json(aggregate_stats(all_stats)), tmp / "meta/stats.json")
+        totals = aggregate_stats(all_stats)
+        if clips:
+            totals[IMAGE_KEY] = channel_first(totals[IMAGE_KEY])
+        _write_json(to_json(totals), tmp / "meta/stats.json")
         tmp.replace(out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    return ExportSummary(out, len(seqs), total, rate, len(tasks))
+    return ExportSummary(out, len(seqs), total, rate, len(tasks), len(clips), found.count(None))
 
 
 def _write_json(data: dict[str, Any], path: Path) -> None:

@@ -67,7 +67,8 @@ class BenchSettings:
     ``presses`` key presses timed; ``model`` served (``None``: the default model); ``trainer``:
     measure with the online trainer busy (the database is seeded with 50 simulated records and,
     with the default model, its 400 demonstrations are the base data, so the first round is
-    still training when the measurement ends). The ``telecam station-bench`` flags are made from
+    still training when the measurement ends); ``video``: the station records the operator's video
+    (as ``telecam serve`` does by default). The ``telecam station-bench`` flags are made from
     the fields' ``metadata`` (:mod:`telecam.cli.fields`)."""
 
     width: int = field(default=1280, metadata={"help": None})
@@ -81,6 +82,7 @@ class BenchSettings:
     )
     chromium: str = field(default=CHROMIUM, metadata={"help": None, "metavar": "PATH"})
     trainer: bool = field(default=False, metadata={"help": "measure while the online trainer trains"})
+    video: bool = field(default=True, metadata={"help": "measure with the operator's video not recorded"})
 
     def __post_init__(self) -> None:
         if not (self.seconds > 0 and self.presses >= 1 and self.warmup_s >= 0):
@@ -174,6 +176,8 @@ def served(settings: BenchSettings, *, mode: str = "manual", task: str = "top-pl
                 cmd += ["--train-data", str(Path(model) / DEMONSTRATIONS_FILE)]
         else:
             cmd.append("--no-train")
+        if not settings.video:
+            cmd.append("--no-video")
         env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env)
         try:
@@ -215,6 +219,8 @@ def run_bench(settings: BenchSettings) -> dict[str, Any]:
         stats = _get_json(f"{base}/api/stats", token, 5.0)
     session = stats["sessions"][0] if stats.get("sessions") else {}
     trainer = stats.get("trainer") or {}
+    video = stats.get("video") or {}
+    produced = session.get("frames_produced") or 0
     return {
         "settings": asdict(settings),
         **figures,
@@ -224,6 +230,11 @@ def run_bench(settings: BenchSettings) -> dict[str, Any]:
             "timing_ms": session.get("timing_ms"),
             "trainer_running": bool(trainer.get("running")),
             "trainer_checkpoint": trainer.get("latest_version"),
+            "video_recorded": bool(video) and video.get("stopped") is None,
+            "video_bytes": video.get("bytes"),
+            "video_bytes_per_minute": round(video["bytes"] / produced * settings.fps * 60)
+            if video and produced
+            else None,
         },
         "machine": {
             "cpus": os.cpu_count(),
@@ -247,7 +258,9 @@ def format_result(r: dict[str, Any]) -> str:
         f"{r['frame_decode_ms']['p50']:.1f} ms",
         f"station per tick: step {t.get('step', 0):.1f} ms, render {t.get('render', 0):.1f} ms, encode "
         f"{t.get('encode', 0):.1f} ms; {st.get('frames_dropped')} frames dropped; online trainer "
-        f"{'running' if st.get('trainer_running') else 'off'}",
+        f"{'running' if st.get('trainer_running') else 'off'}; video "
+        + (f"recorded ({t.get('record', 0):.2f} ms per tick, {st['video_bytes_per_minute'] / 2**20:.1f} MB per minute "
+           f"at {s['fps']:g} frames/s)" if st.get("video_recorded") else "not recorded"),
         f"machine: {r['machine']['cpus']} CPUs (load average {r['machine']['load_average_1m']} before the run), "
         f"Chromium {r['machine']['chromium']}",
     ])  # fmt: skip
