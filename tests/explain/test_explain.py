@@ -100,3 +100,24 @@ def test_rerun_recording_of_several_attempts(tmp_path, model_dir, records) -> No
     assert rrd.stat().st_size > 20_000
     blob = rrd.read_bytes()
     assert all(i.encode() in blob for i in ids)
+
+
+def test_rerun_recording_logs_the_operators_video(tmp_path, model_dir, capsys) -> None:
+    pytest.importorskip("rerun", reason="rerun-sdk is the 'rerun' extra (pip install -e '.[rerun]')")
+    from rerun.chunk import RrdReader
+
+    from tests.station.station_helpers import record_attempts
+
+    recs, shown, _, _ = record_attempts(tmp_path, attempts=1)
+    data = tmp_path / "r.jsonl"
+    write_sequences(data, recs)
+    rrd = tmp_path / "video.rrd"
+    args = ["explain", "--model", str(model_dir), "--data", str(data), "--id", recs[0].id, "--rerun", str(rrd)]
+    assert main(args) == 0
+    assert "1 with the operator's video" in capsys.readouterr().out
+    frames = []
+    for chunk in RrdReader(rrd).stream():
+        if chunk.entity_path == f"/attempts/{recs[0].id}/video":
+            batch = chunk.to_record_batch()
+            frames += [bytes(b[0]) for b in batch.column("EncodedImage:blob").to_pylist()]
+    assert frames == [jpeg for _, jpeg in shown[0]]  # every frame shown, as it was

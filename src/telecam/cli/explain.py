@@ -52,5 +52,7 @@ def cmd_explain(args: argparse.Namespace) -> int:
             print(f"{seq.id}: chosen theta {e.chosen_view.degrees[0]:.1f}, phi {e.chosen_view.degrees[1]:.1f} deg, "
                   f"score {e.scores[e.chosen]:.3f}, {e.error_deg:.1f} deg from the final view -> {path}")  # fmt: skip
     if args.rerun:
-        print(f"wrote {write_recording(predictor, seqs, args.rerun)} ({len(seqs)} attempt(s))")
+        videos = sum(1 for s in seqs if "video" in s.meta)
+        path = write_recording(predictor, seqs, args.rerun, videos=Path(source).parent)
+        print(f"wrote {path} ({len(seqs)} attempt(s), {videos} with the operator's video)")
     return 0

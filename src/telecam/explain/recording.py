@@ -5,7 +5,9 @@ gripper's history and its pose at the request, the camera's flown path, and on t
 ``t`` (seconds from the request) the camera's position and, at each trajectory row, the model's
 score of every feasible candidate for a request from there (the candidates drawn as points on
 the sphere of radius r about the target, coloured by score) with the chosen view and the best
-score as a scalar. The records hold no video, so the recording has none.
+score as a scalar. Where a record has the operator's recorded video (:mod:`telecam.data.video`),
+its frames go to ``attempts/<id>/video`` (the JPEGs as they were shown) on the same timeline, each
+at its time from the request, with the gripper's position at that frame.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import numpy as np
 
 from telecam.data.record import ControlSequence
 from telecam.data.state import ManipulationState
+from telecam.data.video import read_jpegs, recorded_video
 from telecam.errors import ConfigError
 from telecam.model.predictor import ViewpointPredictor
 
@@ -37,10 +40,16 @@ def score_colours(scores: np.ndarray) -> np.ndarray:
 
 
 def write_recording(
-    predictor: ViewpointPredictor, sequences: Sequence[ControlSequence], path: str | Path, *, every: int = 1
+    predictor: ViewpointPredictor,
+    sequences: Sequence[ControlSequence],
+    path: str | Path,
+    *,
+    every: int = 1,
+    videos: str | Path | None = None,
 ) -> Path:
     """Write the recording of ``sequences`` to ``path`` (``.rrd``); the scores are drawn at every
-    ``every``-th trajectory row (1: each). Needs ``rerun-sdk`` (``pip install -e '.[rerun]'``)."""
+    ``every``-th trajectory row (1: each); ``videos``: the folder the records' video paths start
+    from (``None``: no video). Needs ``rerun-sdk`` (``pip install -e '.[rerun]'``)."""
     try:
         import rerun as rr
     except ImportError:
@@ -57,6 +66,8 @@ def write_recording(
     dirs = predictor.candidates.directions
     for seq in sequences:
         _log_attempt(rr, rec, predictor, seq, dirs, radius, every)
+        if videos is not None:
+            _log_video(rr, rec, seq, videos)
     rec.flush()
     rec.disconnect()
     return out
@@ -87,3 +98,16 @@ def _log_attempt(
         rec.log(f"{base}/scores", rr.Points3D(points, radii=0.006, colors=score_colours(scores)))
         rec.log(f"{base}/chosen", rr.Points3D([points[best]], radii=0.02, colors=[[255, 0, 0]]))
         rec.log(f"{base}/best_score", rr.Scalars(float(scores[best])))
+
+
+def _log_video(rr: Any, rec: Any, seq: ControlSequence, root: str | Path) -> None:
+    """The operator's frames of ``seq`` (if recorded) on the timeline ``t``, as shown."""
+    video = recorded_video(seq, root)
+    if video is None:
+        return
+    base = f"attempts/{seq.id}"
+    grip = video.table.array("gripper")
+    for t, (_, jpeg), g in zip(video.table.t, read_jpegs(video.path), grip, strict=True):
+        rec.set_time("t", duration=float(t))
+        rec.log(f"{base}/video", rr.EncodedImage(contents=jpeg, media_type="image/jpeg"))
+        rec.log(f"{base}/gripper/position", rr.Points3D([g[:3]], radii=0.012, colors=[[240, 240, 240]]))
