@@ -5,7 +5,9 @@ from __future__ import annotations
 import argparse
 import json
 import secrets
+import time
 from dataclasses import replace
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from telecam.errors import ConfigError, DataError
@@ -41,6 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_config_flags(p, BenchSettings)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--screenshots", metavar="DIR", help="instead: save screenshots of the page (for the docs) to DIR")
+    p.add_argument("--panel", action="store_true", help="instead: time the live panel's scores per request")
     p.set_defaults(func=cmd_station_bench)
 
 
@@ -78,8 +81,6 @@ def _serve_study(config: StationConfig, study: StudyConfig) -> int:
 
 
 def cmd_export(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from telecam.data.jsonl import write_sequences
     from telecam.data.sqlite import SequenceStore
     from telecam.data.video import relocate_video
@@ -102,6 +103,33 @@ def cmd_export(args: argparse.Namespace) -> int:
     return 0
 
 
+def _panel_bench(model: str | None) -> int:
+    """``station-bench --panel``: the live panel's cost per request (the score of every candidate)."""
+    import os
+
+    import numpy as np
+
+    from telecam.data.state import ManipulationState
+    from telecam.lifecycle.default_model import ensure_default_model
+    from telecam.lifecycle.serving import load_predictor
+    from telecam.operators import generate
+    from telecam.station.panel import time_score_map
+
+    folder = model or str(ensure_default_model())
+    predictor, _ = load_predictor(Path(folder))
+    states = [ManipulationState.of(s) for s in generate(50, seed=5)]
+    t0 = time.perf_counter()
+    for state in states:
+        predictor.predict(state, top_k=100)  # the request's own search, for comparison
+    request_ms = 1e3 * (time.perf_counter() - t0) / len(states)
+    ms = np.asarray(time_score_map(predictor, states))
+    print(f"live panel over {len(ms)} requests ({len(getattr(predictor, 'candidates', []))} candidates): "
+          f"p50 {np.percentile(ms, 50):.2f} ms, p95 {np.percentile(ms, 95):.2f} ms per request, beside "
+          f"{request_ms:.2f} ms for the request's own search (top 100); {os.cpu_count()} CPUs, load average "
+          f"{os.getloadavg()[0]:.2f}")  # fmt: skip
+    return 0
+
+
 def cmd_station_bench(args: argparse.Namespace) -> int:
     from telecam.cli.fields import config_kwargs
     from telecam.station.bench import BenchSettings, format_result, run_bench
@@ -118,6 +146,8 @@ def cmd_station_bench(args: argparse.Namespace) -> int:
         for path in take_screenshots(settings, args.screenshots):
             print(path)
         return 0
+    if args.panel:
+        return _panel_bench(settings.model)
     result = run_bench(settings)
     print(json.dumps(result) if args.json else format_result(result))
     return 0

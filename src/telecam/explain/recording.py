@@ -24,7 +24,10 @@ from telecam.data.video import read_jpegs, recorded_video
 from telecam.errors import ConfigError
 from telecam.model.predictor import ViewpointPredictor
 
-__all__ = ["score_colours", "write_recording"]
+__all__ = ["SCORE_PALETTE", "score_colours", "write_recording"]
+
+SCORE_PALETTE = ((40, 20, 110), (30, 160, 120), (250, 230, 30))
+"""The score colours at 0, 0.5 and 1 (RGB), linear between them (the station's panel uses them too)."""
 
 
 def score_colours(scores: np.ndarray) -> np.ndarray:
@@ -34,7 +37,7 @@ def score_colours(scores: np.ndarray) -> np.ndarray:
     [[40, 20, 110], [250, 230, 30]]
     """
     s = np.clip(np.asarray(scores, dtype=np.float64), 0.0, 1.0)[:, None]
-    low, mid, high = np.array([40, 20, 110]), np.array([30, 160, 120]), np.array([250, 230, 30])
+    low, mid, high = (np.array(c) for c in SCORE_PALETTE)
     out = np.where(s < 0.5, low + (mid - low) * (2 * s), mid + (high - mid) * (2 * s - 1))
     return np.round(out).astype(np.uint8)
 

@@ -122,11 +122,13 @@ class VersionedPredictor:
         self.serving = serving
         self.last_version: int | None = None
         """The version that served the last prediction (``None`` before the first)."""
+        self.last: tuple[Predictor, ManipulationState] | None = None
+        """The predictor that served the last prediction and the state it was asked about."""
 
     def predict(self, state: ManipulationState, top_k: int = 1) -> list[ScoredView]:
         predictor, version = self.serving.current()
         views = predictor.predict(state, top_k)
-        self.last_version = version
+        self.last_version, self.last = version, (predictor, state)
         return views
 
 

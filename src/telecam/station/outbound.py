@@ -33,6 +33,7 @@ __all__ = [
     "Prediction",
     "Recorded",
     "Rejected",
+    "ScoreMap",
     "Status",
     "TrialStart",
 ]
@@ -134,10 +135,32 @@ class Outcome(Outbound):
     model_version: int | None
 
 
+class ScoreMap(BaseModel):
+    """What the model thought at a request, for the page's live panel: every feasible candidate's
+    ``score`` in ``[0, 1]`` at its point ``x``, ``y`` on the sphere about the target seen from above
+    (:func:`telecam.explain.equal_area`); the ``current`` view's point; the request's distinct
+    ``views`` (best first) of which the camera flies to number ``index`` (the chosen view; the others
+    are the alternatives); ``rings``: ``[theta deg, radius]`` of the circles of constant theta;
+    ``palette``: the score colours (0, 0.5, 1; RGB); ``ms``: the server's time for it."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    x: list[float]
+    y: list[float]
+    score: list[float]
+    current: list[float]
+    views: list[list[float]]
+    index: int
+    rings: list[list[float]]
+    palette: list[list[int]]
+    ms: float
+
+
 class Prediction(Outbound):
     """A flight the camera mode planned (``why``: ``request`` or ``alternative``) to ``theta``,
-    ``phi`` (deg); with the model's ``version`` and ``score`` where a model chose it, and which of
-    how many ``alternatives`` it is (``index``)."""
+    ``phi`` (deg); with the model's ``version`` and ``score`` where a model chose it, which of
+    how many ``alternatives`` it is (``index``), and the ``scores`` of every candidate (where the
+    model can give them: :mod:`telecam.station.panel`)."""
 
     type: Literal["prediction"] = "prediction"
     why: str
@@ -148,6 +171,7 @@ class Prediction(Outbound):
     score: float | None
     alternatives: int | None = None
     index: int | None = None
+    scores: ScoreMap | None = None
 
 
 class CameraEvent(Outbound):

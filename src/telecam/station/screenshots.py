@@ -46,7 +46,8 @@ def _drive_to(page: Any, goal: NDArray[np.float64], speed: float, rounds: int = 
 
 def take_screenshots(settings: BenchSettings, out: str | Path) -> list[Path]:
     """Screenshots of the page for the docs: the gripper driven over the red cube by keyboard, a
-    view request (assist mode), then the pick (the final action) and its outcome."""
+    view request (assist mode) and the live panel's picture of it, then the pick (the final
+    action) and its outcome."""
     from playwright.sync_api import sync_playwright
 
     from telecam.sim.constants import CUBE_HALF, TABLE_TOP_Z
@@ -72,6 +73,9 @@ def take_screenshots(settings: BenchSettings, out: str | Path) -> list[Path]:
             page.wait_for_timeout(2500)
             shots.append(out / "station-view-request.png")
             page.screenshot(path=str(shots[-1]))
+            page.wait_for_function("window.telecamPanel.draws > 0", timeout=10_000)
+            shots.append(out / "station-panel.png")  # the live panel of the model's mind, at that request
+            page.locator("#panel").screenshot(path=str(shots[-1]))
             _drive_to(page, np.array([red.x, red.y, TABLE_TOP_Z + CUBE_HALF]), speed)
             page.keyboard.press("Space")  # the final action: the pick
             page.wait_for_function("window.telecam.recorded.length > 0", timeout=10_000)

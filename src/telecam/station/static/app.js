@@ -197,6 +197,7 @@
     const score = m.score === null ? "" : ` · score ${m.score.toFixed(2)}`;
     li.textContent = `${who}: θ ${m.theta.toFixed(0)}°, φ ${m.phi.toFixed(0)}°${score}${alt}`;
     if ($("predictions")) $("predictions").prepend(li);
+    if (window.telecamPanel) window.telecamPanel.update(m);  // panel.js: the model's mind
   }
 
   function onTrial(m) {
