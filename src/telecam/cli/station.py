@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import secrets
 import time
 from dataclasses import replace
@@ -44,6 +45,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--screenshots", metavar="DIR", help="instead: save screenshots of the page (for the docs) to DIR")
     p.add_argument("--panel", action="store_true", help="instead: time the live panel's scores per request")
+    p.add_argument("--recording", action="store_true", help="instead: time each way of recording the video")
     p.set_defaults(func=cmd_station_bench)
 
 
@@ -105,8 +107,6 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 def _panel_bench(model: str | None) -> int:
     """``station-bench --panel``: the live panel's cost per request (the score of every candidate)."""
-    import os
-
     import numpy as np
 
     from telecam.data.state import ManipulationState
@@ -148,6 +148,15 @@ def cmd_station_bench(args: argparse.Namespace) -> int:
         return 0
     if args.panel:
         return _panel_bench(settings.model)
+    if args.recording:
+        from telecam.station.video_bench import recording_costs
+
+        print(f"recording {settings.width}x{settings.height} frames at {settings.fps:g} frames/s "
+              f"({os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}):")  # fmt: skip
+        for row in recording_costs(settings.width, settings.height, settings.fps):
+            print(f"  {row['way']}: {row['ms_per_frame']:.2f} ms CPU per frame ({row['wall_ms_per_frame']:.2f} ms "
+                  f"wall), {row['mb_per_minute']:.1f} MB per minute")  # fmt: skip
+        return 0
     result = run_bench(settings)
     print(json.dumps(result) if args.json else format_result(result))
     return 0
