@@ -38,6 +38,9 @@ def test_a_recorded_attempt_keeps_the_frames_shown_with_their_times_and_poses(tm
     assert sorted(p.name for p in store.folder.iterdir()) == sorted(
         n for r in records for n in (f"{r.id}.mkv", f"{r.id}.frames.json")
     )  # the abandoned trials' frames left nothing
+    store.discard(records[0].meta["video"])  # what the station does when the database refuses the record
+    store.flush()
+    assert sorted(p.name for p in store.folder.iterdir()) == [f"{records[1].id}.frames.json", f"{records[1].id}.mkv"]
 
 
 def test_the_meta_reference_validates_and_a_bad_one_names_the_field(tmp_path) -> None:
@@ -62,6 +65,21 @@ def test_the_budget_stops_recording_with_a_notice_and_collection_goes_on(tmp_pat
     assert store.stopped is not None and len(notices) == 1 and "budget of 0.004 MB is reached" in notices[0]
     assert "video recording stopped" in caplog.text
     assert list(store.folder.iterdir()) == []  # the attempt under way lost its frames
+
+
+def test_a_folder_already_over_the_budget_records_nothing(tmp_path) -> None:
+    folder = videos_folder(tmp_path / "s.db")
+    folder.mkdir()
+    (folder / "old.mkv").write_bytes(b"x" * 5000)
+    (folder / "attempt-1.mkv.part").write_bytes(b"x" * 100)  # an attempt under way when the station stopped
+    config = StationConfig(db=tmp_path / "s.db", video_budget_mb=0.004)
+    station = Station(config, FixedPredictor([]), 0)
+    try:
+        assert station.videos is not None and station.videos.stopped is not None
+        assert "already holds" in station.stats()["video"]["stopped"]
+    finally:
+        station.stop()
+    assert [p.name for p in folder.iterdir()] == ["old.mkv"]
 
 
 def test_no_video_records_none(tmp_path) -> None:

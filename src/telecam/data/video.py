@@ -6,7 +6,8 @@ folder beside its database (:func:`videos_folder`, ``DB.videos/``):
 - ``ID.mkv``: the frames the operator saw, the stream's own JPEGs as they were sent (Matroska,
   codec MJPEG, not re-encoded), each frame's presentation time in milliseconds from the first;
 - ``ID.frames.json``: one row per frame (a :class:`FrameTable`): its time ``t`` (simulated
-  seconds from the view request, the record's own clock, negative before it), ``wall_ms`` (the
+  seconds from the view request, the record's own clock, negative before it; two frames rendered
+  between two physics steps share it), ``wall_ms`` (the
   Unix milliseconds stamped on the frame the page got), the gripper's pose ``[x, y, z, qw, qx,
   qy, qz, opening]`` (metres), the camera's position ``[x, y, z]`` (metres, world), the
   operator's commands ``[move right, up, back, yaw, camera right, up]`` (fractions of full input,
@@ -105,8 +106,8 @@ class FrameTable(BaseModel):
                 raise ValueError(f"{name}: every row has {width} numbers")
             if rows and not np.all(np.isfinite(np.asarray(rows, dtype=np.float64))):
                 raise ValueError(f"{name}: values must be finite")
-        if n > 1 and np.any(np.diff(self.t) <= 0):
-            raise ValueError("t must increase")
+        if n > 1 and (np.any(np.diff(self.t) < 0) or np.any(np.diff(self.wall_ms) <= 0)):
+            raise ValueError("t must not decrease and wall_ms must increase")
         return self
 
     def __len__(self) -> int:

@@ -65,10 +65,6 @@ class Station:
         self.run_id = secrets.token_hex(3)
         self.store = SequenceStore(config.db)
         self.unsaved = UnsavedRecords(config.db)
-        self.videos: VideoStore | None = None
-        if config.video:
-            self.videos = VideoStore(config.video_dir, budget_bytes=int(config.video_budget_mb * 2**20),
-                                     fps=config.fps, notify=self._tell_every_page)  # fmt: skip
         out = config.checkpoint_dir
         self.serving = ServingModel(
             predictor,
@@ -87,6 +83,10 @@ class Station:
             self.trainer = OnlineTrainer(settings)
         self.registry = SessionRegistry(self._new_handle, max_sessions=config.max_sessions, ttl_s=config.session_ttl_s)
         self.extensions: list[Extension] = []
+        self.videos: VideoStore | None = None
+        if config.video:
+            self.videos = VideoStore(config.video_dir, budget_bytes=int(config.video_budget_mb * 2**20),
+                                     fps=config.fps, notify=self._tell_every_page)  # fmt: skip
         self.frames_sent = RateMeter()
         self.recorded_this_run = 0
         self._writer = ThreadPoolExecutor(max_workers=1, thread_name_prefix="telecam-db")

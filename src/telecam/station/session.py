@@ -303,7 +303,8 @@ class Session:
         record_id = f"station-{self._run_id}-{self.id[:8]}-t{self.trial}-{attempt.action}{len(wp.attempts)}"
         if self.video is not None:
             video = self.video.cut(record_id, attempt.request_time, (self.config.width, self.config.height))
-            meta.update({"video": video} if video is not None else {})
+            if video is not None:
+                meta["video"] = video
         try:
             record = wp.record_attempt(attempt, id=record_id, meta=meta)
         except TelecamError as e:

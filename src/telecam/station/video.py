@@ -28,6 +28,8 @@ from itertools import count
 from pathlib import Path
 from typing import Any
 
+from pydantic import ValidationError
+
 from telecam.data.video import OWNERS, FrameTable, VideoRef
 from telecam.errors import ConfigError
 
@@ -261,6 +263,14 @@ class VideoRecorder:
         if seg.lost or not seg.rows or self.store.stopped is not None:
             self.store._send(("drop", seg.key), block=True)
             return None
+        try:
+            return self._finish(seg, name, request_time, size)
+        except ValidationError:  # never the final action's fault: the record goes on without video
+            log.exception("video: the frames of %s do not make a valid table; recorded without video", name)
+            self.store._send(("drop", seg.key), block=True)
+            return None
+
+    def _finish(self, seg: _Segment, name: str, request_time: float, size: tuple[int, int]) -> dict[str, Any]:
         rows = seg.rows
         table = FrameTable(
             t=[round(r["time"] - request_time, 6) for r in rows], wall_ms=[r["wall_ms"] for r in rows],
