@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -17,7 +18,7 @@ from telecam.model.predictor import ViewpointPredictor
 from telecam.operators import generate
 from telecam.station.bench import CHROMIUM
 from telecam.station.config import StationConfig
-from telecam.station.panel import score_map
+from telecam.station.panel import PanelFeed, score_map
 from telecam.station.server import ThreadedServer
 from telecam.station.service import Station
 from tests.station.station_helpers import FixedPredictor, make_tiny_model
@@ -41,8 +42,27 @@ def test_the_map_holds_every_candidates_score_and_its_best_is_the_predicted_view
     best = int(np.argmax(predictor.scores(state)))
     assert [m.x[best], m.y[best]] == pytest.approx(m.views[0], abs=1e-3)  # the model's first view is its argmax
     assert m.current == pytest.approx(equal_area(np.array([current.theta]), np.array([current.phi]))[0], abs=1e-4)
-    assert m.index == 1 and m.ms > 0
+    assert m.index == 1 and m.ms > 0 and m.dump()["type"] == "scores"
     assert score_map(FixedPredictor([]), state, current, views, 0) is None  # no full scan: no map
+
+
+def test_the_feed_posts_each_requests_map_from_its_own_thread_and_again_after_n(model) -> None:
+    predictor = ViewpointPredictor.load(model, precision="fp32")
+    state = ManipulationState.of(generate(1, seed=4)[0])
+    views = [v.view for v in predictor.predict(state, top_k=3)]
+    posted: list[dict[str, Any]] = []
+    feed = PanelFeed(lambda m, key: posted.append(m))
+    feed.request((predictor, state), views[1], views)
+    for _ in range(200):
+        if posted:
+            break
+        time.sleep(0.05)
+    assert [m["request"] for m in posted] == [1] and posted[0]["index"] == 0
+    feed.moved(2)
+    assert posted[-1]["index"] == 2 and posted[-1]["score"] == posted[0]["score"]  # the same map, not scored again
+    feed.request(None, views[0], views)  # a request the model did not serve: no map, the old one forgotten
+    feed.moved(1)
+    assert len(posted) == 2
 
 
 @pytest.fixture(scope="module")
@@ -67,9 +87,11 @@ def test_the_panel_draws_after_a_request(browser, server, model) -> None:
         page.keyboard.press("KeyV")
         page.wait_for_function("window.telecamPanel.draws > 0", timeout=10_000)
         m = page.evaluate("window.telecam.predictions[window.telecam.predictions.length - 1]")
-        assert m["why"] == "request" and m["scores"]["index"] == m["index"] == 0
-        assert len(m["scores"]["score"]) == len(ViewpointPredictor.load(model).candidates)
-        chosen = m["scores"]["views"][0]
+        drawn = page.evaluate("window.telecamPanel.last")
+        assert m["why"] == "request" and drawn["type"] == "scores" and drawn["request"] == 1
+        assert drawn["index"] == m["index"] == 0
+        assert len(drawn["score"]) == len(ViewpointPredictor.load(model).candidates)
+        chosen = drawn["views"][0]
         goal = Viewpoint.from_degrees(m["theta"], m["phi"])
         assert chosen == pytest.approx(equal_area(np.array([goal.theta]), np.array([goal.phi]))[0], abs=1e-3)
         colours = page.evaluate("""() => {

@@ -33,8 +33,8 @@ from telecam.camera.driver import CameraDriver
 from telecam.geometry.spherical import Viewpoint
 from telecam.lifecycle.serving import VersionedPredictor
 from telecam.sim import GripperCommand, Workplace
-from telecam.station.outbound import CameraEvent, Prediction, ScoreMap
-from telecam.station.panel import score_map
+from telecam.station.outbound import CameraEvent, Prediction
+from telecam.station.panel import PanelFeed
 
 __all__ = ["CameraLink", "alternatives_settings"]
 
@@ -79,7 +79,7 @@ class CameraLink:
         self._reject = reject
         self.prediction: Prediction | None = None
         """The last ``prediction`` message of the current attempt (``None`` after :meth:`forget`)."""
-        self._map: ScoreMap | None = None
+        self._panel = PanelFeed(post)
 
     @property
     def takes_requests(self) -> bool:
@@ -167,12 +167,13 @@ class CameraLink:
         if isinstance(controller, AutoCamera):
             ranked, index = controller.alternatives, controller.alternative_index
             score = round(ranked[index].score, 4) if ranked else None
-            if why == "request":  # what the model thought of every candidate: the page's panel
-                last = self.predictor.last
-                self._map = None if last is None else score_map(*last, path.start, [r.view for r in ranked], index)
-            scores = None if self._map is None else self._map.model_copy(update={"index": index})
             fields = {"version": self.predictor.last_version, "score": score, "alternatives": len(ranked),
-                      "index": index, "scores": scores}  # fmt: skip
+                      "index": index}  # fmt: skip
         msg = Prediction(why=why, mode=self.mode, theta=round(theta, 2), phi=round(phi, 2), **fields)
         self.prediction = msg
         self._post(msg.dump(), None)
+        if isinstance(controller, AutoCamera):  # what the model thought of every candidate: the page's panel
+            if why == "request":
+                self._panel.request(self.predictor.last, path.start, [r.view for r in controller.alternatives])
+            else:
+                self._panel.moved(controller.alternative_index)

@@ -6,8 +6,8 @@ that were given (an optional field left out is not sent). Units: seconds, metres
 
 - :class:`Hello` (on connect), :class:`Status` (a few times a second), :class:`TrialStart`,
   :class:`Outcome` (``trial``: after a final action), :class:`Prediction`, :class:`CameraEvent`
-  (``camera``), :class:`Recorded`, :class:`ModelSwap` (``model``), :class:`Rejected` and
-  :class:`Error`.
+  (``camera``), :class:`ScoreMap` (``scores``), :class:`Recorded`, :class:`ModelSwap` (``model``),
+  :class:`Rejected` and :class:`Error`.
 
 >>> Rejected(reason="view request ignored: the gripper is moving").dump()
 {'type': 'rejected', 'reason': 'view request ignored: the gripper is moving'}
@@ -135,16 +135,18 @@ class Outcome(Outbound):
     model_version: int | None
 
 
-class ScoreMap(BaseModel):
-    """What the model thought at a request, for the page's live panel: every feasible candidate's
-    ``score`` in ``[0, 1]`` at its point ``x``, ``y`` on the sphere about the target seen from above
-    (:func:`telecam.explain.equal_area`); the ``current`` view's point; the request's distinct
-    ``views`` (best first) of which the camera flies to number ``index`` (the chosen view; the others
-    are the alternatives); ``rings``: ``[theta deg, radius]`` of the circles of constant theta;
-    ``palette``: the score colours (0, 0.5, 1; RGB); ``ms``: the server's time for it."""
+class ScoreMap(Outbound):
+    """What the model thought at a view request, for the page's live panel (sent by a worker thread
+    after the request's ``prediction``, and again with a new ``index`` after ``N``): ``request``
+    numbers the session's requests (1, 2, ...; a page keeps the newest); every feasible
+    candidate's ``score`` in ``[0, 1]`` at its point ``x``, ``y`` on the sphere about the target seen
+    from above (:func:`telecam.explain.equal_area`); the ``current`` view's point; the request's
+    distinct ``views`` (best first) of which the camera flies to number ``index`` (the chosen view;
+    the others are the alternatives); ``rings``: ``[theta deg, radius]`` of the circles of constant
+    theta; ``palette``: the score colours (0, 0.5, 1; RGB); ``ms``: the server's time for it."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
+    type: Literal["scores"] = "scores"
+    request: int
     x: list[float]
     y: list[float]
     score: list[float]
@@ -158,9 +160,8 @@ class ScoreMap(BaseModel):
 
 class Prediction(Outbound):
     """A flight the camera mode planned (``why``: ``request`` or ``alternative``) to ``theta``,
-    ``phi`` (deg); with the model's ``version`` and ``score`` where a model chose it, which of
-    how many ``alternatives`` it is (``index``), and the ``scores`` of every candidate (where the
-    model can give them: :mod:`telecam.station.panel`)."""
+    ``phi`` (deg); with the model's ``version`` and ``score`` where a model chose it, and which of
+    how many ``alternatives`` it is (``index``). A :class:`ScoreMap` follows (:mod:`telecam.station.panel`)."""
 
     type: Literal["prediction"] = "prediction"
     why: str
@@ -171,7 +172,6 @@ class Prediction(Outbound):
     score: float | None
     alternatives: int | None = None
     index: int | None = None
-    scores: ScoreMap | None = None
 
 
 class CameraEvent(Outbound):

@@ -150,6 +150,7 @@
         return log(`the serving model is now v${m.version}`);
       case "rejected": push(T.rejected, m); return log(`refused: ${m.reason}`);
       case "camera": return log(`camera: ${m.event}`);
+      case "scores": return window.telecamPanel && window.telecamPanel.update(m);  // panel.js: the model's mind
       case "error": push(T.errors, m); banner(m.message, "bad"); return log(`error: ${m.message}`);
       default: return undefined;
     }
@@ -197,7 +198,6 @@
     const score = m.score === null ? "" : ` · score ${m.score.toFixed(2)}`;
     li.textContent = `${who}: θ ${m.theta.toFixed(0)}°, φ ${m.phi.toFixed(0)}°${score}${alt}`;
     if ($("predictions")) $("predictions").prepend(li);
-    if (window.telecamPanel) window.telecamPanel.update(m);  // panel.js: the model's mind
   }
 
   function onTrial(m) {

@@ -1,5 +1,6 @@
 // telecam station: the live panel of the model's mind (plain JS, no build step).
-// Each prediction message that carries `scores` (station/outbound.py: ScoreMap) is drawn: every
+// Each `scores` message (station/outbound.py: ScoreMap, sent after a view request's prediction and
+// again when N flies to another alternative) is drawn, the newest request's only: every
 // feasible candidate's score as a heat map on the sphere about the target seen from above (the
 // server placed the points with explain's equal-area projection), the current view (white circle),
 // the chosen view (red star: where the camera flies) and the alternatives (numbered diamonds).
@@ -32,9 +33,9 @@
     return `rgb(${a.map((c, i) => Math.round(c + (b[i] - c) * t)).join(",")})`;
   }
 
-  function update(m) {
-    if (!m.scores || (!canvas && !mount())) return;
-    const map = P.last = m.scores;
+  function update(map) {
+    if ((P.last && map.request < P.last.request) || (!canvas && !mount())) return;
+    P.last = map;
     const ctx = canvas.getContext("2d");
     const xs = [...map.x, map.current[0], ...map.views.map((v) => v[0])];
     const ys = [...map.y, map.current[1], ...map.views.map((v) => v[1])];
