@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import secrets
+import time
 from dataclasses import replace
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from telecam.errors import ConfigError, DataError
@@ -47,6 +50,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--screenshots", metavar="DIR", help="instead: save screenshots of the page and the study pages to DIR"
     )
+    p.add_argument("--panel", action="store_true", help="instead: time the live panel's scores per request")
+    p.add_argument("--recording", action="store_true", help="instead: time each way of recording the video")
     p.set_defaults(func=cmd_station_bench)
 
     p = sub.add_parser("station-soak", help="N websocket sessions drive attempts for M minutes: frames/s, records, RSS")
@@ -112,6 +117,7 @@ def _serve_study(config: StationConfig, study: StudyConfig) -> int:
 def cmd_export(args: argparse.Namespace) -> int:
     from telecam.data.jsonl import write_sequences
     from telecam.data.sqlite import SequenceStore
+    from telecam.data.video import relocate_video
 
     with SequenceStore(args.db, readonly=True) as store:
         seqs = store.sequences()
@@ -120,12 +126,39 @@ def cmd_export(args: argparse.Namespace) -> int:
     if args.format == "lerobot":
         from telecam.export import export_lerobot
 
-        done = export_lerobot(seqs, args.out)
-        print(f"wrote {done.episodes} episodes ({done.frames} frames, {done.fps} frames/s) "
+        done = export_lerobot(seqs, args.out, videos=Path(args.db).parent)
+        print(f"wrote {done.episodes} episodes ({done.frames} frames, {done.fps} frames/s, {done.video_note}) "
               f"from {args.db} to {done.out} (LeRobot v3.0)")  # fmt: skip
         return 0
-    n = write_sequences(args.out, seqs)
+    out = Path(args.out)
+    seqs = [relocate_video(s, Path(args.db).parent, out.parent) for s in seqs]  # the JSONL still finds the videos
+    n = write_sequences(out, seqs)
     print(f"wrote {n} records from {args.db} to {args.out}")
+    return 0
+
+
+def _panel_bench(model: str | None) -> int:
+    """``station-bench --panel``: the live panel's cost per request (the score of every candidate)."""
+    import numpy as np
+
+    from telecam.data.state import ManipulationState
+    from telecam.lifecycle.default_model import ensure_default_model
+    from telecam.lifecycle.serving import load_predictor
+    from telecam.operators import generate
+    from telecam.station.panel import time_score_map
+
+    folder = model or str(ensure_default_model())
+    predictor, _ = load_predictor(Path(folder))
+    states = [ManipulationState.of(s) for s in generate(50, seed=5)]
+    t0 = time.perf_counter()
+    for state in states:
+        predictor.predict(state, top_k=100)  # the request's own search, for comparison
+    request_ms = 1e3 * (time.perf_counter() - t0) / len(states)
+    ms = np.asarray(time_score_map(predictor, states))
+    print(f"live panel over {len(ms)} requests ({len(getattr(predictor, 'candidates', []))} candidates): "
+          f"p50 {np.percentile(ms, 50):.2f} ms, p95 {np.percentile(ms, 95):.2f} ms per request, beside "
+          f"{request_ms:.2f} ms for the request's own search (top 100); {os.cpu_count()} CPUs, load average "
+          f"{os.getloadavg()[0]:.2f}")  # fmt: skip
     return 0
 
 
@@ -146,6 +179,17 @@ def cmd_station_bench(args: argparse.Namespace) -> int:
         for take in (take_screenshots, take_study_screenshots):
             for path in take(settings, args.screenshots):
                 print(path)
+        return 0
+    if args.panel:
+        return _panel_bench(settings.model)
+    if args.recording:
+        from telecam.station.video_bench import recording_costs
+
+        print(f"recording {settings.width}x{settings.height} frames at {settings.fps:g} frames/s "
+              f"({os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}):")  # fmt: skip
+        for row in recording_costs(settings.width, settings.height, settings.fps):
+            print(f"  {row['way']}: {row['ms_per_frame']:.2f} ms CPU per frame ({row['wall_ms_per_frame']:.2f} ms "
+                  f"wall), {row['mb_per_minute']:.1f} MB per minute")  # fmt: skip
         return 0
     result = run_bench(settings)
     print(json.dumps(result) if args.json else format_result(result))

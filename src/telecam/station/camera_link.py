@@ -35,6 +35,7 @@ from telecam.geometry.spherical import Viewpoint
 from telecam.lifecycle.serving import VersionedPredictor
 from telecam.sim import GripperCommand, Workplace
 from telecam.station.outbound import CameraEvent, Prediction
+from telecam.station.panel import PanelFeed
 
 __all__ = ["CameraLink", "alternatives_settings"]
 
@@ -79,6 +80,7 @@ class CameraLink:
         self._reject = reject
         self.prediction: Prediction | None = None
         """The last ``prediction`` message of the current attempt (``None`` after :meth:`forget`)."""
+        self._panel = PanelFeed(post)
 
     @property
     def takes_requests(self) -> bool:
@@ -173,3 +175,8 @@ class CameraLink:
         msg = Prediction(why=why, mode=self.mode, theta=round(theta, 2), phi=round(phi, 2), **fields)
         self.prediction = msg
         self._post(msg.dump(), None)
+        if isinstance(controller, AutoCamera):  # what the model thought of every candidate: the page's panel
+            if why == "request":
+                self._panel.request(self.predictor.last, path.start, [r.view for r in controller.alternatives])
+            else:
+                self._panel.moved(controller.alternative_index)

@@ -58,6 +58,7 @@ from telecam.station.protocol import Control, Message, NextView, Request, Reset,
 from telecam.station.reports import attempt_meta, outcome_message, status_message
 from telecam.station.robot_link import RobotLink
 from telecam.station.rules import FreePlay, TrialRules
+from telecam.station.video import VideoRecorder
 
 __all__ = ["Session"]
 
@@ -77,6 +78,7 @@ class Session:
     ``post``: sends a JSON-ready message to the page (``key`` for replaceable ones).
     ``rules``: how the trials go (``None``: :class:`~telecam.station.rules.FreePlay`).
     ``robot``: the hardware bridge (``None``: the simulation is the robot; :mod:`~telecam.station.robot_link`).
+    ``video``: records the operator's video of each attempt (``None``: none; :mod:`telecam.station.video`).
     """
 
     def __init__(
@@ -92,6 +94,7 @@ class Session:
         clock: Callable[[], float] = time.monotonic,
         rules: TrialRules | None = None,
         robot: RobotBridge | None = None,
+        video: VideoRecorder | None = None,
     ) -> None:
         self.id = sid
         self.robot = RobotLink(robot, sid=sid, post=post)
@@ -103,6 +106,7 @@ class Session:
         self._run_id = run_id
         self._rng = np.random.default_rng(seed)
         self._clock = clock
+        self.video = video
         self._inbox: Inbox[TrialRules] = Inbox()
         self.rules: TrialRules = rules if rules is not None else FreePlay(config)
         self.task = self.rules.task or config.task
@@ -191,6 +195,8 @@ class Session:
         self._start_trial()
 
     def close(self) -> None:
+        if self.video is not None:
+            self.video.restart()  # an attempt under way is never recorded, nor its video
         self.robot.close()
         if self.wp is not None:
             self.wp.close()
@@ -295,6 +301,8 @@ class Session:
         self.control.owner, self._request, self._next = None, False, False
         self._axes = self._to_view = None
         self.control.forget_motion()
+        if self.video is not None:
+            self.video.restart()
         self.trial += 1
         self.rules.started(self)
         self._post(TrialStart(trial=self.trial, task=self.task, mode=self.mode).dump(), None)
@@ -311,9 +319,15 @@ class Session:
             return
         meta = attempt_meta(self.mode, self.id[:8], self.trial, self.link.prediction, **self.rules.record_meta())
         record_id = f"station-{self._run_id}-{self.id[:8]}-t{self.trial}-{attempt.action}{len(wp.attempts)}"
+        if self.video is not None:
+            video = self.video.cut(record_id, attempt.request_time, (self.config.width, self.config.height))
+            if video is not None:
+                meta["video"] = video
         try:
             record = wp.record_attempt(attempt, id=record_id, meta=meta)
         except TelecamError as e:
+            if self.video is not None and "video" in meta:
+                self.video.store.discard(meta["video"])
             self.reject(f"attempt not recorded: {e}")
             self._post(outcome_message(attempt, wp.trial, None, meta.get("model_version")).dump(), None)
         else:

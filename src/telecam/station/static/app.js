@@ -153,6 +153,7 @@
       case "rejected": push(T.rejected, m); showVideoNotice(`refused: ${m.reason}`, "bad");
         return log(`refused: ${m.reason}`);
       case "camera": return log(`camera: ${m.event}`);
+      case "scores": return window.telecamPanel && window.telecamPanel.update(m);  // panel.js: the model's mind
       case "error": push(T.errors, m); showVideoNotice(`error: ${m.message}`, "bad"); return log(`error: ${m.message}`);
       default: return undefined;
     }
