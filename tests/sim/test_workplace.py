@@ -66,7 +66,8 @@ def test_held_cube_stays_in_the_grip_while_moving(make_workplace: Make) -> None:
 def test_a_pick_without_the_cube_between_the_fingers_fails(make_workplace: Make) -> None:
     wp = make_workplace("top-place")
     attempt = wp.close_gripper()  # 25 cm above the cube
-    assert not attempt.success and wp.done and not wp.trial.success
+    assert attempt is not None and not attempt.success and attempt.grasp == "missed"
+    assert wp.done and not wp.trial.success and not wp.trial.dropped
     assert wp.gripper().opening < 0.001
     with pytest.raises(CommandError, match="trial is over"):
         wp.move_gripper([0.0, 0.0, 0.1])

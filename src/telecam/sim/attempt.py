@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from telecam.data.record import SOURCES, ControlSequence
 from telecam.data.state import ManipulationState, record_attempt
 from telecam.errors import CommandError
+from telecam.sim.grasp import GraspOutcome
 
 __all__ = ["AttemptRecorder", "FinishedAttempt", "Source"]
 
@@ -33,7 +34,10 @@ INSTANT_S = 1e-3
 class FinishedAttempt:
     """One attempt: the state at the request, the camera ``trajectory`` ``(K + 1, 4)`` rows
     ``[t, x, y, z]`` (seconds from the request, world metres), one source per row, the action
-    and whether it succeeded; ``iou`` for a placement."""
+    and whether it succeeded; ``iou`` for a placement. Times are simulated seconds since the
+    reset: ``request_time``, ``action_time`` (the final action) and, for a pick, ``decided_time``
+    (when its ``grasp`` outcome was known: at the close, or once the cube was held or dropped;
+    :mod:`telecam.sim.grasp`)."""
 
     state: ManipulationState
     trajectory: NDArray[np.float64]
@@ -43,14 +47,23 @@ class FinishedAttempt:
     sim_task: str
     request_time: float
     iou: float | None = None
+    action_time: float | None = None
+    decided_time: float | None = None
+    grasp: GraspOutcome | None = None
 
     def to_record(self, id: str, meta: Mapping[str, Any] | None = None) -> ControlSequence:
         """The telecam-sequence v1 record, through :func:`telecam.data.state.record_attempt`.
 
-        ``meta`` gains ``sim_task``, ``request_time`` (simulated seconds since the reset) and,
-        for a placement, ``iou``; the caller's keys win.
+        ``meta`` gains ``sim_task``, ``request_time``, ``action_time`` and ``decided_time``
+        (simulated seconds since the reset), for a pick its ``grasp`` outcome, for a placement its
+        ``iou``; the caller's keys win.
         """
         extra: dict[str, Any] = {"sim_task": self.sim_task, "request_time": round(self.request_time, 6)}
+        for key in ("action_time", "decided_time"):
+            if (value := getattr(self, key)) is not None:
+                extra[key] = round(value, 6)
+        if self.grasp is not None:
+            extra["grasp"] = self.grasp
         if self.iou is not None:
             extra["iou"] = round(self.iou, 6)
         meta = {**extra, **(meta or {})}
@@ -113,8 +126,12 @@ class AttemptRecorder:
         success: bool,
         sim_task: str,
         iou: float | None = None,
+        grasp: GraspOutcome | None = None,
+        decided_time: float | None = None,
     ) -> FinishedAttempt:
-        """The attempt of a final action; without a segment, the one-row attempt of ``fallback``."""
+        """The attempt of a final action at simulated ``time``; without a segment, the one-row
+        attempt of ``fallback``. A pick decided later is finished with ``grasp=None`` and decided by
+        :func:`dataclasses.replace` (``success``, ``grasp``, ``decided_time``)."""
         if self._state is None:
             self.begin(fallback, time, source)
         state = self._state if self._state is not None else fallback
@@ -127,6 +144,9 @@ class AttemptRecorder:
             sim_task=sim_task,
             request_time=self._start,
             iou=iou,
+            action_time=time,
+            decided_time=decided_time,
+            grasp=grasp,
         )
         self._clear()
         return done

@@ -99,6 +99,11 @@ GRIPPER_CLOSE_S: Final = 0.6
 """Simulated time given to the fingers to close on a pick, seconds."""
 RELEASE_SETTLE_S: Final = 0.8
 """Simulated time given to a released cube to settle before it is measured, seconds."""
+PICK_LIFT_M: Final = 0.02
+"""A pick succeeds once the red cube is held at least this high (metres) above where it rested when
+the fingers closed, for ``PICK_HOLD_S`` (:mod:`telecam.sim.grasp`)."""
+PICK_HOLD_S: Final = 0.3
+"""How long, seconds, the cube must stay in the closed fingers and lifted by ``PICK_LIFT_M`` for a pick to succeed."""
 
 # -- gripper workspace (the tool centre point's reachable box) -----------------------------------------
 WORKSPACE_LOW: Final = (-0.35, -0.45, TABLE_TOP_Z + FINGER_TIP_BELOW_TCP + 0.002)

@@ -9,7 +9,7 @@ alternate (paper Sec. 3.3), one of:
 - ``-1/3 <= mode <= 1/3``, *camera*: ``(a1, a2) * MAX_CAMERA_RATE`` rad/s on theta and phi,
   ``a3 * MAX_RADIAL_RATE`` m/s on the radius (``a4`` unused), clamped into the feasible region;
 - ``mode > 1/3``, *final action*: close the gripper (pick) while picking, open it (place) while
-  holding the red cube.
+  holding the red cube (while lifting it, opening ends the pick as a failure).
 
 Actions outside ``[-1, 1]`` are clipped; a NaN, an infinity or a wrong shape raises
 :class:`~telecam.errors.CommandError` before anything moves.
@@ -18,15 +18,19 @@ Actions outside ``[-1, 1]`` are clipped; a NaN, an infinity or a wrong shape rai
 and quaternion of the current target object; ``gripper`` ``(8,)`` TCP position, quaternion and
 finger opening; ``camera`` ``(3,)`` position; ``view`` ``(3,)`` ``(theta, phi, r)`` about the
 target; ``history`` ``(HISTORY_LEN, 8)`` rows ``[t, x, y, z, qw, qx, qy, qz]`` of the last 2 s;
-``phase`` ``Discrete(3)``: 0 pick, 1 place, 2 done. With ``rig="ur"`` (the paper's two arms) also
+``phase`` ``Discrete(4)``: 0 pick, 1 lift (the fingers closed on the cube, the pick not yet
+decided), 2 place, 3 done. With ``rig="ur"`` (the paper's two arms) also
 ``joints`` ``(12,)``: the UR16e's six joint angles, then the UR10e's, rad.
 
 **Reward** in ``[0, 1]``, given at the step that ends the trial: the placement's IoU (place tasks;
-0 after a failed pick) or 1 for a successful pick (``pick``); 0 on every other step.
+0 after a failed pick or a drop) or 1 for a successful pick (``pick``: the cube held off the table,
+the one pick rule of :mod:`telecam.sim.grasp`, so the agent must lift it); 0 on every other step.
 The episode *terminates* when the trial ends and is *truncated* after ``max_steps`` steps.
 ``info`` holds plain data: ``phase``, ``time`` (simulated s), ``trial`` (the fields of
 :class:`~telecam.sim.measures.TrialResult` and ``manipulation_time``), ``clamped`` after a
-gripper step, ``action`` and ``action_success`` after a final action. The objects behind them
+gripper step, ``action`` and ``action_success`` after a final action or the step in which the
+pick rule decided a pick, ``grasp`` (``"held"``, ``"missed"``, ``"dropped"`` or ``"released"``)
+with them for a pick and ``dropped`` for a drop after the hold. The objects behind them
 are on ``env.unwrapped.workplace``: ``manipulation_state()``, ``attempts``, ``record_attempt()``.
 """
 
@@ -49,7 +53,7 @@ from telecam.sim.workplace import Workplace
 
 __all__ = ["PHASES", "PickPlaceEnv"]
 
-PHASES = ("pick", "place", "done")
+PHASES = ("pick", "lift", "place", "done")
 _LOW_XYZ = np.array([-2.0, -2.0, -0.5])
 _HIGH_XYZ = np.array([2.0, 2.0, 2.5])
 
@@ -168,6 +172,13 @@ class PickPlaceEnv(gym.Env[dict[str, Any], NDArray[np.float32]]):
             attempt = wp.close_gripper() if wp.phase == "pick" else wp.open_gripper()
             if attempt is not None:
                 extra.update(action=attempt.action, action_success=attempt.success)
+                if attempt.grasp is not None:
+                    extra["grasp"] = attempt.grasp
+        for event in wp.take_events():
+            if event.attempt is None:
+                extra["dropped"] = True
+            else:
+                extra.update(action="pick", action_success=event.attempt.success, grasp=event.attempt.grasp)
         self._steps += 1
         terminated = wp.done
         reward = 0.0

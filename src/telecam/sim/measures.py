@@ -92,7 +92,10 @@ class TrialResult:
     ``task_time``: reset to the end of the trial (or to now, while it runs); ``camera_time``:
     time spent under camera control; ``manipulation_time = task_time - camera_time``.
     ``iou``: the placement's IoU (``None`` for the pick task or before a placement);
-    ``success``: the pick held the cube (pick task) or the IoU is over ``SUCCESS_IOU``.
+    ``success``: the pick held the cube off the table (pick task; :mod:`telecam.sim.grasp`) or the
+    IoU is over ``SUCCESS_IOU``; ``pick_success``: ``None`` until the pick is decided; ``dropped``:
+    the cube left the closed fingers (while lifting: the pick failed; after it was held: the trial
+    ended there, a failure).
     """
 
     task: str
@@ -102,6 +105,7 @@ class TrialResult:
     iou: float | None
     task_time: float
     camera_time: float
+    dropped: bool = False
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.camera_time <= self.task_time + 1e-9:

@@ -182,7 +182,14 @@ class Rig:
 
     def set_fingers(self, *, open_: bool) -> None:
         """Command the fingers fully open or closed (the grip force is the actuator's limit)."""
-        self.data.ctrl[self._finger_ctrl] = C.FINGER_TRAVEL if open_ else 0.0
+        self.command_opening(C.GRIPPER_STROKE if open_ else 0.0)
+
+    def command_opening(self, opening: float) -> None:
+        """Command the distance between the finger pads, metres in ``[0, GRIPPER_STROKE]`` (a held
+        cube slips out of a gap wider than itself)."""
+        if not 0.0 <= opening <= C.GRIPPER_STROKE:
+            raise ConfigError(f"finger opening must be in [0, {C.GRIPPER_STROKE}] m, got {opening!r}")
+        self.data.ctrl[self._finger_ctrl] = opening / 2
 
     # -- reading ---------------------------------------------------------------------------------
     def gripper_pose(self) -> tuple[FloatArray, FloatArray]:

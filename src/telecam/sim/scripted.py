@@ -14,11 +14,11 @@ from numpy.typing import ArrayLike
 from telecam.errors import ConfigError
 from telecam.geometry.rotations import quat_to_yaw, rot_z
 from telecam.geometry.spherical import wrap_angle
-from telecam.sim.constants import CUBE_SIZE, MAX_GRIPPER_SPEED, MAX_YAW_RATE
+from telecam.sim.constants import CUBE_SIZE, MAX_GRIPPER_SPEED, MAX_YAW_RATE, PICK_HOLD_S
 from telecam.sim.measures import TrialResult
 from telecam.sim.workplace import Workplace
 
-__all__ = ["go_to", "pick", "pick_and_place", "place"]
+__all__ = ["go_to", "pick", "pick_and_place", "place", "reach"]
 
 GAIN = 6.0
 """Proportional gain of the scripted motions, 1/s."""
@@ -33,10 +33,13 @@ RELEASE_GAP = 0.003
 def go_to(
     wp: Workplace, position: ArrayLike, yaw: float, *, tol: float = 0.002, yaw_tol: float = 0.01, timeout: float = 8.0
 ) -> bool:
-    """Move the TCP to ``position`` (3,) and ``yaw`` (rad); returns whether it arrived in ``timeout`` s."""
+    """Move the TCP to ``position`` (3,) and ``yaw`` (rad); returns whether it arrived in ``timeout`` s
+    (it stops where the trial ends on the way: a pick task's cube decided held)."""
     goal = np.asarray(position, dtype=np.float64)
     frame = wp.begin_gripper_hold()
     for _ in range(int(timeout / STEP_S)):
+        if wp.done:
+            return False
         g = wp.gripper()
         err = goal - g.position
         yaw_err = float(wrap_angle(yaw - quat_to_yaw(g.quaternion)))
@@ -56,8 +59,9 @@ def _nearest_yaw(current: float, yaw: float, step: float) -> float:
     return float(yaw + k * step)
 
 
-def pick(wp: Workplace, offset: ArrayLike = (0.0, 0.0)) -> bool:
-    """Grasp the red cube (with the TCP ``offset`` (x, y) metres off its centre, world frame); the pick's success."""
+def reach(wp: Workplace, offset: ArrayLike = (0.0, 0.0)) -> float:
+    """Bring the open fingers around the red cube (the TCP ``offset`` (x, y) metres off its centre,
+    world frame), from above; returns the gripper's yaw (rad)."""
     if wp.phase != "pick":
         raise ConfigError(f"scripted pick: the workplace is in phase {wp.phase!r}, not 'pick'")
     red = wp.target()
@@ -67,7 +71,22 @@ def pick(wp: Workplace, offset: ArrayLike = (0.0, 0.0)) -> bool:
     grasp = red.position + np.array([*np.asarray(offset, dtype=np.float64), 0.0])
     go_to(wp, grasp + np.array([0.0, 0.0, APPROACH]), yaw)
     go_to(wp, grasp, yaw)
-    return wp.close_gripper().success
+    return yaw
+
+
+def pick(wp: Workplace, offset: ArrayLike = (0.0, 0.0)) -> bool:
+    """Grasp the red cube (:func:`reach`, then close) and lift it ``APPROACH`` metres, holding it
+    there until the pick rule decides (:mod:`telecam.sim.grasp`); the pick's success."""
+    yaw = reach(wp, offset)
+    missed = wp.close_gripper()
+    if missed is not None:
+        return missed.success
+    go_to(wp, wp.gripper().position + np.array([0.0, 0.0, APPROACH]), yaw, tol=0.004)
+    for _ in range(round(2 * PICK_HOLD_S / STEP_S)):
+        if wp.phase != "lift":
+            break
+        wp.wait(STEP_S)
+    return bool(wp.trial.pick_success)
 
 
 def place(wp: Workplace, offset: ArrayLike = (0.0, 0.0), yaw_offset: float = 0.0) -> float:
@@ -94,6 +113,7 @@ def pick_and_place(wp: Workplace, offset: ArrayLike = (0.0, 0.0)) -> TrialResult
     """The whole trial of the workplace's task, placing ``offset`` (x, y) metres off the target."""
     if pick(wp) and wp.phase == "place":
         pos = wp.gripper().position
-        go_to(wp, pos + np.array([0.0, 0.0, 2 * CUBE_SIZE]), float(quat_to_yaw(wp.gripper().quaternion)), tol=0.004)
+        go_to(wp, pos + np.array([0.0, 0.0, 2 * CUBE_SIZE - APPROACH]), float(quat_to_yaw(wp.gripper().quaternion)),
+              tol=0.004)  # fmt: skip
         place(wp, offset)
     return wp.trial

@@ -7,7 +7,9 @@ The camera always looks at the current target object (the red cube while picking
 target while placing) and stays inside the feasible region and its radius band; a request
 outside is clamped. ``close_gripper`` (a pick attempt) and ``open_gripper`` while holding (the
 release of a placement) are the *final actions*; each one finishes an attempt (see
-:mod:`telecam.sim.attempt`). Times are simulated seconds since :meth:`Workplace.reset`.
+:mod:`telecam.sim.attempt`). A pick whose fingers close on the cube is decided later, by the one
+pick rule (:mod:`telecam.sim.grasp`): held off the table (a success), or dropped; the phase
+``"lift"`` lies between. Times are simulated seconds since :meth:`Workplace.reset`.
 
 The module is one concept that needs its length (about 340 lines): the one face of the
 simulation that the station, the simulated study and the environment drive, each method a
@@ -32,6 +34,7 @@ from telecam.geometry.spherical import Viewpoint
 from telecam.sim import constants as C
 from telecam.sim.attempt import AttemptRecorder, FinishedAttempt, Source
 from telecam.sim.commands import CameraCommand, GripperCommand, as_vector, check_dt
+from telecam.sim.grasp import GraspEvent, GraspWatch, PickInHand
 from telecam.sim.measures import TrialResult, placement_iou
 from telecam.sim.render import FrameRenderer
 from telecam.sim.rig import Rig
@@ -44,7 +47,7 @@ if TYPE_CHECKING:
 
 __all__ = ["Phase", "Workplace"]
 
-Phase = Literal["pick", "place", "done"]
+Phase = Literal["pick", "lift", "place", "done"]
 FloatArray = NDArray[np.float64]
 
 
@@ -100,6 +103,9 @@ class Workplace:
         self._camera_steps = 0
         self._camera_source: Source = "manual"
         self._pick_success: bool | None = None
+        self._in_hand: PickInHand | None = None
+        self._events: list[GraspEvent] = []
+        self._dropped = False
         self._iou: float | None = None
         self._end: float | None = None
         self._recorder = AttemptRecorder()
@@ -127,7 +133,8 @@ class Workplace:
 
     @property
     def phase(self) -> Phase:
-        """``"pick"`` until the red cube is held, then ``"place"``; ``"done"`` after the last final action."""
+        """``"pick"`` until the fingers close on the red cube, ``"lift"`` until the pick rule has
+        decided it held (then ``"place"``; :mod:`telecam.sim.grasp`), ``"done"`` once the trial is over."""
         return self._phase
 
     @property
@@ -150,7 +157,8 @@ class Workplace:
         return view_axes(self._view)
 
     def target(self) -> Target:
-        """The current target object: the red cube while picking, the place target while placing."""
+        """The current target object: the red cube while picking, the place target once the fingers
+        closed on it (lifting and placing; the red cube again in the pick task)."""
         area = self.rig.target_area()
         if self._phase == "pick" or area is None:
             pos, quat = self.rig.body_pose(self.rig.red)
@@ -194,7 +202,7 @@ class Workplace:
         else:
             success = self._iou is not None and TrialResult.placed(self._iou)
         camera = self._camera_steps * C.TIMESTEP_S
-        return TrialResult(self.task, self.done, success, self._pick_success, self._iou, end, camera)
+        return TrialResult(self.task, self.done, success, self._pick_success, self._iou, end, camera, self._dropped)
 
     # -- camera -------------------------------------------------------------------------------------
     def request_view(self) -> ManipulationState:
@@ -222,7 +230,7 @@ class Workplace:
             self.request_view()
         taken = self._place_camera(view, centre, at_once=dt == 0)
         if dt > 0:
-            self._camera_steps += self.rig.advance(dt)
+            self._camera_steps += self._advance(dt)
         if self._phase != "done":
             self._recorder.add(self.time, self.camera_position, source)
         self._camera_source = source
@@ -267,41 +275,87 @@ class Workplace:
         cmd = command if isinstance(command, GripperCommand) else GripperCommand(cast(Any, command), yaw_rate, dt)
         self._check_running("move the gripper")
         frame = self._hold if self._hold is not None else self.begin_gripper_hold()
-        self.rig.advance(cmd.dt, np.append(frame @ cmd.velocity, cmd.yaw_rate))
+        self._advance(cmd.dt, np.append(frame @ cmd.velocity, cmd.yaw_rate))
         return cmd
 
     def wait(self, dt: float) -> None:
         """Let ``dt`` seconds pass with nothing commanded."""
-        self.rig.advance(check_dt(dt))
+        self._advance(check_dt(dt))
 
-    def close_gripper(self) -> FinishedAttempt:
-        """The pick attempt (final action): close the fingers, and hold the red cube if it lies between them."""
+    def _advance(self, dt: float, rate: FloatArray | None = None) -> int:
+        """Advance the physics (see :meth:`Rig.advance`), then check a grasp in hand: the tick at
+        which the pick rule decides (held, dropped) is the end of the command that shows it."""
+        n = self.rig.advance(dt, rate)
+        hand = self._in_hand
+        if hand is None:
+            return n
+        event = hand.update(self.time, in_gripper=self.rig.pads_touch_red(), cube_z=self._red_z())
+        if event is None:
+            return n
+        self._events.append(event)
+        if event.attempt is not None:
+            self._pick_success = event.attempt.success
+            self.attempts.append(event.attempt)
+        if event.kind == "dropped" or self.spec.kind == "pick":
+            self._dropped = event.kind == "dropped"
+            self._in_hand = None
+            self._finish()
+        else:
+            self._phase = "place"
+        return n
+
+    def _red_z(self) -> float:
+        return float(self.rig.body_pose(self.rig.red)[0][2])
+
+    def take_events(self) -> list[GraspEvent]:
+        """The pick rule's decisions since the last call (held, dropped), oldest first; each
+        decided pick's attempt is also in :attr:`attempts`."""
+        events, self._events = self._events, []
+        return events
+
+    def close_gripper(self) -> FinishedAttempt | None:
+        """The pick attempt (final action): close the fingers. Closed on nothing (the pads do not
+        both touch the red cube), the pick failed (``"missed"``): its attempt. Closed on the cube:
+        ``None``; the pick rule decides it later (phase ``"lift"``, :meth:`take_events`)."""
         self._check_running("close the gripper")
-        if self._phase == "place":
+        if self._phase != "pick":
             raise CommandError("close the gripper: it already holds the red cube; open_gripper() places it")
         self.end_gripper_hold()
         before, t0 = self.manipulation_state(), self.time
         self.rig.set_fingers(open_=False)
         self.rig.advance(C.GRIPPER_CLOSE_S)
-        self._pick_success = self.rig.pads_touch_red()
-        attempt = self._recorder.finish(
-            before, t0, self._camera_source, action="pick", success=self._pick_success, sim_task=self.task
-        )
-        if self.spec.kind == "pick" or not self._pick_success:
+        missed = not self.rig.pads_touch_red()
+        attempt = self._recorder.finish(before, t0, self._camera_source, action="pick", success=False,
+                                        sim_task=self.task, grasp="missed" if missed else None,
+                                        decided_time=self.time if missed else None)  # fmt: skip
+        if missed:
+            self._pick_success = False
             self._finish()
-        else:
-            self._phase = "place"
+            self.attempts.append(attempt)
+            return attempt
+        self._in_hand = PickInHand(attempt, GraspWatch(self.time, self._red_z()))
+        self._phase = "lift"
+        if self.spec.kind != "pick":
             self._place_camera(self._view, None)  # look at the place target from the same angles
-        self.attempts.append(attempt)
-        return attempt
+        return None
 
     def open_gripper(self) -> FinishedAttempt | None:
         """Open the fingers. While holding the cube this is the placement (final action): the cube
-        is released, settles, and its IoU decides success. While picking it does nothing (``None``)."""
+        is released, settles, and its IoU decides success. While lifting it ends the pick as a
+        failure (``"released"``, its attempt). While picking it does nothing (``None``)."""
         self._check_running("open the gripper")
-        if self._phase != "place":
+        if self._phase == "pick":
             return None
         self.end_gripper_hold()
+        hand, self._in_hand = self._in_hand, None
+        if self._phase == "lift" and hand is not None:
+            self.rig.set_fingers(open_=True)
+            self.rig.advance(C.RELEASE_SETTLE_S)
+            attempt = hand.release(self.time)
+            self._pick_success = False
+            self._finish()
+            self.attempts.append(attempt)
+            return attempt
         before, t0 = self.manipulation_state(), self.time
         self.rig.set_fingers(open_=True)
         self.rig.advance(C.RELEASE_SETTLE_S)
