@@ -4,13 +4,15 @@ A *segment* begins when the operator takes camera control (a view request): it h
 manipulation state of that moment and the camera positions visited, row 0 the view at the
 request. Gripper motion ends the segment (it takes no more rows) but keeps it: a final action
 (close = pick, open while holding = place) turns the latest segment into a
-:class:`FinishedAttempt`, so the trajectory always ends at the view of the final action.
+:class:`FinishedAttempt`, so the trajectory always ends at the view of the final action. A pick
+that closed on the cube waits as a :class:`PickInHand` until the pick rule
+(:class:`telecam.sim.grasp.GraspWatch`) decides it: a :class:`GraspEvent`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 import numpy as np
@@ -18,10 +20,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from telecam.data.record import SOURCES, ControlSequence
 from telecam.data.state import ManipulationState, record_attempt
-from telecam.errors import CommandError
-from telecam.sim.grasp import GraspOutcome
+from telecam.errors import CommandError, ConfigError
+from telecam.sim.grasp import GraspOutcome, GraspWatch
 
-__all__ = ["AttemptRecorder", "FinishedAttempt", "Source"]
+__all__ = ["AttemptRecorder", "FinishedAttempt", "GraspEvent", "PickInHand", "Source"]
 
 Source = Literal["auto", "manual"]
 SAME_TIME_S = 1e-9
@@ -155,3 +157,50 @@ class AttemptRecorder:
 def _check_source(source: str) -> None:
     if source not in SOURCES:
         raise CommandError(f"camera source: unknown {source!r}; choose one of: {', '.join(SOURCES)}")
+
+
+@dataclass(frozen=True)
+class GraspEvent:
+    """A decision of the pick rule, at simulated ``time`` s: ``kind`` ``"held"`` or ``"dropped"``.
+
+    ``attempt``: the pick's attempt, decided now (``"held"``, or ``"dropped"`` before the hold);
+    ``None`` for a drop after the hold (the pick's attempt was decided before; the trial is over,
+    a failure, and nothing more is recorded: no placement was tried)."""
+
+    kind: Literal["held", "dropped"]
+    time: float
+    attempt: FinishedAttempt | None
+
+    @property
+    def after_hold(self) -> bool:
+        """Whether this is a drop after a held pick (rather than a pick that failed)."""
+        return self.attempt is None
+
+
+class PickInHand:
+    """A pick whose fingers closed on the cube: its :class:`GraspWatch` and its ``attempt``
+    (finished at the close, its outcome still open), decided through :meth:`update` or
+    :meth:`release`. Once held it keeps watching for a drop until the place."""
+
+    def __init__(self, attempt: FinishedAttempt, watch: GraspWatch) -> None:
+        self.attempt = attempt
+        self.watch = watch
+
+    def update(self, time: float, *, in_gripper: bool, cube_z: float) -> GraspEvent | None:
+        """Check the grasp (see :meth:`GraspWatch.update`); the event decided now, if any."""
+        was_held = self.watch.held
+        kind = self.watch.update(time, in_gripper=in_gripper, cube_z=cube_z)
+        if kind is None:
+            return None
+        if kind == "dropped" and was_held:
+            return GraspEvent("dropped", float(time), None)
+        return GraspEvent(kind, float(time), self._decide(kind, time))
+
+    def release(self, time: float) -> FinishedAttempt:
+        """The fingers opened before the cube was held: the pick's attempt, failed (``"released"``)."""
+        if self.watch.held:
+            raise ConfigError("grasp: the pick was held already; opening the fingers is the placement")
+        return self._decide("released", time)
+
+    def _decide(self, grasp: GraspOutcome, time: float) -> FinishedAttempt:
+        return replace(self.attempt, success=grasp == "held", grasp=grasp, decided_time=float(time))

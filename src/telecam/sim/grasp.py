@@ -13,21 +13,18 @@ so at the tick it happens):
 
 Two outcomes are decided without a watch: ``"missed"`` (the fingers closed and the pads do not both
 touch the cube) and ``"released"`` (the fingers opened again before the cube was held). These four
-words are :data:`GRASP_OUTCOMES`, what a pick record's ``meta.grasp`` says.
+words are :data:`GRASP_OUTCOMES`, what a pick record's ``meta.grasp`` says. The pick's attempt
+waits for the decision in :class:`telecam.sim.attempt.PickInHand`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Literal
+from typing import Literal
 
 from telecam.errors import ConfigError
 from telecam.sim.constants import PICK_HOLD_S, PICK_LIFT_M
 
-if TYPE_CHECKING:
-    from telecam.sim.attempt import FinishedAttempt
-
-__all__ = ["GRASP_OUTCOMES", "GraspEvent", "GraspOutcome", "GraspWatch", "PickInHand"]
+__all__ = ["GRASP_OUTCOMES", "GraspOutcome", "GraspWatch"]
 
 GraspOutcome = Literal["held", "missed", "dropped", "released"]
 GRASP_OUTCOMES: tuple[GraspOutcome, ...] = ("held", "missed", "dropped", "released")
@@ -89,50 +86,3 @@ class GraspWatch:
             self.stage, self.held_at = "held", float(time)
             return "held"
         return None
-
-
-@dataclass(frozen=True)
-class GraspEvent:
-    """A decision of the watch, at simulated ``time`` s: ``kind`` ``"held"`` or ``"dropped"``.
-
-    ``attempt``: the pick's attempt, decided now (``"held"``, or ``"dropped"`` before the hold);
-    ``None`` for a drop after the hold (the pick's attempt was decided before; the trial is over,
-    a failure, and nothing more is recorded: no placement was tried)."""
-
-    kind: Literal["held", "dropped"]
-    time: float
-    attempt: FinishedAttempt | None
-
-    @property
-    def after_hold(self) -> bool:
-        """Whether this is a drop after a held pick (rather than a pick that failed)."""
-        return self.attempt is None
-
-
-class PickInHand:
-    """A pick whose fingers closed on the cube: its :class:`GraspWatch` and its ``attempt``
-    (finished at the close, its outcome still open), decided through :meth:`update` or
-    :meth:`release`. Once held it keeps watching for a drop until the place."""
-
-    def __init__(self, attempt: FinishedAttempt, watch: GraspWatch) -> None:
-        self.attempt = attempt
-        self.watch = watch
-
-    def update(self, time: float, *, in_gripper: bool, cube_z: float) -> GraspEvent | None:
-        """Check the grasp (see :meth:`GraspWatch.update`); the event decided now, if any."""
-        was_held = self.watch.held
-        kind = self.watch.update(time, in_gripper=in_gripper, cube_z=cube_z)
-        if kind is None:
-            return None
-        if kind == "dropped" and was_held:
-            return GraspEvent("dropped", float(time), None)
-        return GraspEvent(kind, float(time), self._decide(kind, time))
-
-    def release(self, time: float) -> FinishedAttempt:
-        """The fingers opened before the cube was held: the pick's attempt, failed (``"released"``)."""
-        if self.watch.held:
-            raise ConfigError("grasp: the pick was held already; opening the fingers is the placement")
-        return self._decide("released", time)
-
-    def _decide(self, grasp: GraspOutcome, time: float) -> FinishedAttempt:
-        return replace(self.attempt, success=grasp == "held", grasp=grasp, decided_time=float(time))

@@ -11,11 +11,11 @@ release of a placement) are the *final actions*; each one finishes an attempt (s
 pick rule (:mod:`telecam.sim.grasp`): held off the table (a success), or dropped; the phase
 ``"lift"`` lies between. Times are simulated seconds since :meth:`Workplace.reset`.
 
-The module is one concept that needs its length (about 340 lines): the one face of the
+The module is one concept that needs its length (about 400 lines): the one face of the
 simulation that the station, the simulated study and the environment drive, each method a
 short call into the parts that do the work (the commands, :mod:`~telecam.sim.commands`; the
-attempts, :mod:`~telecam.sim.attempt`; the measures, :mod:`~telecam.sim.measures`; the frames,
-:mod:`~telecam.sim.render`; the two arms, :mod:`telecam.sim.arms`).
+attempts, :mod:`~telecam.sim.attempt`; the pick rule, :mod:`~telecam.sim.grasp`; the measures,
+:mod:`~telecam.sim.measures`; the frames, :mod:`~telecam.sim.render`; the two arms, :mod:`telecam.sim.arms`).
 """
 
 from __future__ import annotations
@@ -32,9 +32,9 @@ from telecam.errors import CommandError, ConfigError, UnknownChoiceError
 from telecam.geometry.region import DEFAULT_REGION, FeasibleRegion
 from telecam.geometry.spherical import Viewpoint
 from telecam.sim import constants as C
-from telecam.sim.attempt import AttemptRecorder, FinishedAttempt, Source
+from telecam.sim.attempt import AttemptRecorder, FinishedAttempt, GraspEvent, PickInHand, Source
 from telecam.sim.commands import CameraCommand, GripperCommand, as_vector, check_dt
-from telecam.sim.grasp import GraspEvent, GraspWatch, PickInHand
+from telecam.sim.grasp import GraspWatch
 from telecam.sim.measures import TrialResult, placement_iou
 from telecam.sim.render import FrameRenderer
 from telecam.sim.rig import Rig

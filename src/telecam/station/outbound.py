@@ -6,8 +6,8 @@ that were given (an optional field left out is not sent). Units: seconds, metres
 
 - :class:`Hello` (on connect), :class:`Status` (a few times a second), :class:`TrialStart`,
   :class:`Outcome` (``trial``: after a final action), :class:`Prediction`, :class:`CameraEvent`
-  (``camera``), :class:`Recorded`, :class:`ModelSwap` (``model``), :class:`Rejected` and
-  :class:`Error`.
+  (``camera``), :class:`Recorded`, :class:`ModelSwap` (``model``), :class:`Rejected`,
+  :class:`Error` and :class:`Notice`.
 
 >>> Rejected(reason="view request ignored: the gripper is moving").dump()
 {'type': 'rejected', 'reason': 'view request ignored: the gripper is moving'}
@@ -28,6 +28,7 @@ __all__ = [
     "GripperStatus",
     "Hello",
     "ModelSwap",
+    "Notice",
     "Outbound",
     "Outcome",
     "Prediction",
@@ -183,3 +184,10 @@ class Error(Outbound):
 
     type: Literal["error"] = "error"
     message: str
+
+
+class Notice(Outbound):
+    """A short line shown briefly on the video (``text``: for example ``"cube dropped"``); any part may send one."""
+
+    type: Literal["notice"] = "notice"
+    text: str

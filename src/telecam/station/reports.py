@@ -3,7 +3,9 @@
 - :func:`status_message`: the session now (sent a few times per second);
 - :func:`attempt_meta`: the ``meta`` of a finished attempt's record (who, which mode, which
   model version served the view it was flown to; in a study, the participant and the step);
-- :func:`outcome_message`: the trial outcome after a final action (IoU, success, times).
+- :func:`outcome_message`: the trial outcome after a final action (IoU, success, times), or
+  after the pick rule decided a pick later (:mod:`telecam.sim.grasp`), or (``action`` ``"drop"``)
+  after a drop ended the trial.
 """
 
 from __future__ import annotations
@@ -59,12 +61,17 @@ def attempt_meta(
 
 
 def outcome_message(
-    attempt: FinishedAttempt, trial: TrialResult, record_id: str | None, model_version: int | None
+    attempt: FinishedAttempt | None, trial: TrialResult, record_id: str | None, model_version: int | None
 ) -> Outcome:
-    """The ``trial`` message after a final action: the attempt's ``action``, ``success`` and ``iou``;
-    the trial's ``done``, ``trial_success`` and times (s); the ``record`` id (``None``: not recorded)."""
+    """The ``trial`` message after a final action: the attempt's ``action``, ``success`` and ``iou``
+    (no attempt: ``"drop"``, a failure); the trial's ``done``, ``trial_success`` and times (s); the
+    ``record`` id (``None``: not recorded)."""
+    if attempt is None:
+        action, success, iou = "drop", False, None
+    else:
+        action, success, iou = attempt.action, attempt.success, attempt.iou
     return Outcome(
-        action=attempt.action, success=attempt.success, iou=None if attempt.iou is None else round(attempt.iou, 4),
+        action=action, success=success, iou=None if iou is None else round(iou, 4),
         done=trial.done, trial_success=trial.success, task_time=round(trial.task_time, 3),
         camera_time=round(trial.camera_time, 3), manipulation_time=round(trial.task_time - trial.camera_time, 3),
         record=record_id, model_version=model_version,

@@ -10,7 +10,8 @@ the records); the rules say
 - how a trial is laid out (:meth:`TrialRules.lay_out`), with which camera settings
   (:meth:`TrialRules.camera_settings`), and what every record's ``meta`` adds
   (:meth:`TrialRules.record_meta`);
-- what follows a final action (:meth:`TrialRules.finished`) and a new trial (:meth:`TrialRules.started`).
+- what follows a final action (:meth:`TrialRules.finished`), a drop that ends the trial
+  (:meth:`TrialRules.dropped`) and a new trial (:meth:`TrialRules.started`).
 
 :class:`FreePlay` is the station's own: the page switches task and mode at will, trials are laid
 out as the task fixes them (or at random, ``randomize``). A study with people has its own
@@ -88,7 +89,13 @@ class TrialRules(Protocol):
 
     def finished(self, session: SessionState, attempt: FinishedAttempt, view: tuple[float, float]) -> None:
         """A final action of ``session`` ended ``attempt`` (recorded already); ``view``: the camera's
-        ``(theta, phi)`` about the target just before it, degrees."""
+        ``(theta, phi)`` about the target just before it, degrees. A pick that closed on the cube
+        ends when the pick rule decides it (:mod:`telecam.sim.grasp`), at that step."""
+        ...
+
+    def dropped(self, session: SessionState) -> None:
+        """The cube of ``session`` left the fingers after a held pick: the trial is over, a failure
+        (no attempt: nothing is recorded)."""
         ...
 
 
@@ -119,4 +126,7 @@ class FreePlay:
         return None
 
     def finished(self, session: SessionState, attempt: FinishedAttempt, view: tuple[float, float]) -> None:
+        return None
+
+    def dropped(self, session: SessionState) -> None:
         return None

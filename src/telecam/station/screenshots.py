@@ -46,7 +46,7 @@ def _drive_to(page: Any, goal: NDArray[np.float64], speed: float, rounds: int = 
 
 def take_screenshots(settings: BenchSettings, out: str | Path) -> list[Path]:
     """Screenshots of the page for the docs: the gripper driven over the red cube by keyboard, a
-    view request (assist mode), then the pick (the final action) and its outcome."""
+    view request (assist mode), then the pick (the final action), the lift and the pick's outcome."""
     from playwright.sync_api import sync_playwright
 
     from telecam.sim.constants import CUBE_HALF, TABLE_TOP_Z
@@ -73,7 +73,9 @@ def take_screenshots(settings: BenchSettings, out: str | Path) -> list[Path]:
             shots.append(out / "station-view-request.png")
             page.screenshot(path=str(shots[-1]))
             _drive_to(page, np.array([red.x, red.y, TABLE_TOP_Z + CUBE_HALF]), speed)
-            page.keyboard.press("Space")  # the final action: the pick
+            page.keyboard.press("Space")  # the final action: the pick, decided once the cube is held off the table
+            page.wait_for_function("window.telecam.status.phase === 'lift'", timeout=10_000)
+            _drive_to(page, np.array([red.x, red.y, TABLE_TOP_Z + CUBE_HALF + 0.05]), speed)
             page.wait_for_function("window.telecam.recorded.length > 0", timeout=10_000)
             page.wait_for_timeout(1500)
             shots.append(out / "station-outcome.png")

@@ -12,7 +12,10 @@ gripper moves in the viewing frame captured when its trigger was pressed; the ca
 (``manual``, ``random``, ``dynamic``, ``auto``, ``assist``) answers the trackpad and the view
 requests; the model is asked only while the gripper is stationary. ``toggle`` is the final
 action (close to pick, open to place); each one ends an attempt, which becomes a
-telecam-sequence v1 record. An attempt the operator never finished is never recorded. Held
+telecam-sequence v1 record. A pick that closed on the cube is recorded once the pick rule has
+decided it (held off the table, or dropped: :mod:`telecam.sim.grasp`), at the step that shows it;
+a dropped cube is told on the video (a :class:`~telecam.station.outbound.Notice`, "cube
+dropped"). An attempt the operator never finished is never recorded. Held
 inputs the page stops confirming for :data:`~telecam.station.control.HOLD_TIMEOUT_S` are
 released (a dead man's switch).
 
@@ -21,7 +24,7 @@ settings, what a record's ``meta`` adds, what follows a final action) is the ses
 :class:`~telecam.station.rules.TrialRules`: the station's :class:`~telecam.station.rules.FreePlay`
 unless given; :meth:`Session.assign` hands it others (a study's next step).
 
-The module is one concept that needs its length (about 330 lines): the session's step, what
+The module is one concept that needs its length (about 370 lines): the session's step, what
 happens between two messages. What could be said apart already is: the held inputs and who has
 control (:mod:`~telecam.station.control`), what other threads hand in (:mod:`~telecam.station.inbox`),
 the trial's rules (:mod:`~telecam.station.rules`), the camera (:mod:`~telecam.station.camera_link`),
@@ -44,24 +47,27 @@ from telecam.data.record import ControlSequence
 from telecam.errors import TelecamError, UnknownChoiceError
 from telecam.geometry.spherical import Viewpoint
 from telecam.lifecycle.serving import ServingModel, VersionedPredictor
-from telecam.sim import Workplace
+from telecam.sim import FinishedAttempt, Workplace
 from telecam.sim.constants import TIMESTEP_S
 from telecam.sim.tasks import TASKS
 from telecam.station.camera_link import CameraLink
 from telecam.station.config import StationConfig
 from telecam.station.control import AlternatingControl, Owner
 from telecam.station.inbox import Inbox
-from telecam.station.outbound import Rejected, TrialStart
+from telecam.station.outbound import Notice, Rejected, TrialStart
 from telecam.station.protocol import Control, Message, NextView, Request, Reset, Toggle
 from telecam.station.reports import attempt_meta, outcome_message, status_message
 from telecam.station.rules import FreePlay, TrialRules
 
-__all__ = ["Session"]
+__all__ = ["DROPPED", "Session"]
 
 log = logging.getLogger("telecam.station.session")
 
 MAX_STEP_S = 0.1
 """Most simulated time one step may take (after a stall the simulation does not race to catch up)."""
+
+DROPPED = "cube dropped"
+"""The notice on the video when the cube leaves the closed fingers."""
 
 Post = Callable[[dict[str, Any], str | None], None]
 
@@ -109,6 +115,8 @@ class Session:
         self._debt = 0.0
         self._request = False
         self._next = False
+        self._lifting: tuple[tuple[float, float], dict[str, Any]] | None = None
+        """The view (deg) before the close and the record's ``meta`` of a pick the pick rule decides later."""
         self.trial = 0
         self.recorded = 0
         self.rejected = 0
@@ -215,6 +223,7 @@ class Session:
             self._advance(dt)
         except TelecamError as e:
             self.reject(str(e))
+        self._grasp_events()
         self.control.measure(self.workplace.gripper().position, dt)
 
     def render(self) -> NDArray[np.uint8] | None:
@@ -276,6 +285,7 @@ class Session:
         self.rules.lay_out(self.workplace, self._rng)
         self.link.reset()
         self.control.owner, self._request, self._next = None, False, False
+        self._lifting = None
         self.control.forget_motion()
         self.trial += 1
         self.rules.started(self)
@@ -288,10 +298,32 @@ class Session:
         view = Viewpoint.from_offset(wp.camera_position - wp.target().position).degrees
         self.link.stop()
         self.control.owner = None
-        attempt = wp.close_gripper() if wp.phase == "pick" else wp.open_gripper()
-        if attempt is None:
-            return
         meta = attempt_meta(self.mode, self.id[:8], self.trial, self.link.prediction, **self.rules.record_meta())
+        attempt = wp.close_gripper() if wp.phase == "pick" else wp.open_gripper()
+        if attempt is None and wp.phase == "lift":  # closed on the cube: the pick rule decides it later
+            self._lifting = (view, meta)
+            self.link.forget()
+        elif attempt is not None:
+            view, meta = self._lifting if self._lifting is not None and attempt.action == "pick" else (view, meta)
+            self._finished(attempt, view, meta)
+
+    def _grasp_events(self) -> None:
+        """Tell what the pick rule decided in this step: a pick's attempt recorded, a drop shown."""
+        for event in self.workplace.take_events():
+            if event.kind == "dropped":
+                self._post(Notice(text=DROPPED).dump(), None)
+            if event.attempt is None:  # dropped after the hold: the trial is over, a failure, nothing recorded
+                self._post(outcome_message(None, self.workplace.trial, None, None).dump(), None)
+                self.rules.dropped(self)
+            elif self._lifting is not None:
+                self._finished(event.attempt, *self._lifting)
+
+    def _finished(self, attempt: FinishedAttempt, view: tuple[float, float], meta: dict[str, Any]) -> None:
+        """Record a decided ``attempt`` (``view``: the camera's before its final action, degrees;
+        ``meta``: its record's, taken then) and tell the page."""
+        wp = self.workplace
+        if attempt.action == "pick":
+            self._lifting = None
         record_id = f"station-{self._run_id}-{self.id[:8]}-t{self.trial}-{attempt.action}{len(wp.attempts)}"
         try:
             record = wp.record_attempt(attempt, id=record_id, meta=meta)

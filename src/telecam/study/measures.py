@@ -6,9 +6,11 @@ writes). Only ``participant``, ``condition`` and the measures analysed are requi
 same code analyses a study run with people, its rows read from a database.
 
 - ``success``: the trial's final action succeeded (placement IoU > 0.3; a failed pick fails a
-  place task); ``iou``: the placement's IoU (0 after a failed pick, ``None`` in the pick task);
-- ``task_time``, ``camera_time``, ``manipulation_time`` (= task - camera), ``pick_time``,
-  ``place_time``: seconds (the simulator's clock);
+  place task); ``pick_success``: the cube was held off the table (:mod:`telecam.sim.grasp`);
+  ``dropped``: it left the closed fingers (a failed pick, or after the hold a failed trial);
+  ``iou``: the placement's IoU (0 after a failed pick or a drop, ``None`` in the pick task);
+- ``task_time``, ``camera_time``, ``manipulation_time`` (= task - camera), ``pick_time`` (until
+  the pick was decided), ``place_time``: seconds (the simulator's clock);
 - ``t_auto``, ``t_manual``, ``r_auto`` (``t_auto / (t_auto + t_manual)``), ``mpai`` (the mean
   manual share per camera movement), ``movement_time``, ``movement_manual`` (per movement, s):
   from the camera mode's log (Table 4);
@@ -45,10 +47,10 @@ __all__ = [
 FIG7_MEASURES = ("success_rate", "iou", "task_time", "camera_time", "manipulation_time")
 """The measures of Fig. 7 (``success_rate`` is the mean of ``success``, in percent)."""
 TRIAL_COLUMNS = (
-    "participant", "style", "session", "condition", "order", "task", "trial", "success", "pick_success", "iou",
-    "task_time", "camera_time", "manipulation_time", "pick_time", "place_time", "timed_out", "t_auto", "t_manual",
-    "r_auto", "mpai", "movements", "movement_time", "movement_manual", "requests", "flights", "overrides", "stuck",
-    "gave_up", "pick_theta", "pick_phi", "place_theta", "place_phi", "start_theta", "start_phi", "layout_seed",
+    "participant", "style", "session", "condition", "order", "task", "trial", "success", "pick_success", "dropped",
+    "iou", "task_time", "camera_time", "manipulation_time", "pick_time", "place_time", "timed_out", "t_auto",
+    "t_manual", "r_auto", "mpai", "movements", "movement_time", "movement_manual", "requests", "flights", "overrides",
+    "stuck", "gave_up", "pick_theta", "pick_phi", "place_theta", "place_phi", "start_theta", "start_phi", "layout_seed",
 )  # fmt: skip
 """The columns of a simulated trial's row."""
 
@@ -80,6 +82,7 @@ def trial_row(
         "trial": spec.repeat,
         "success": bool(trial.success and not timed_out),
         "pick_success": trial.pick_success,
+        "dropped": trial.dropped,
         "iou": _r(iou),
         "task_time": _r(trial.task_time, 3),
         "camera_time": _r(trial.camera_time, 3),

@@ -11,7 +11,8 @@ from any thread), and every (re)start of that step lays the trial out again from
   restarted (a tutorial's practice trial can: ``Enter``);
 - the camera is the study's: Study 1's black screen while ``auto`` and ``random`` fly
   (:func:`telecam.study.design.masks_flights`, as the simulated study), no alternative views;
-- the final action that ends a trial (a failed pick, or the placement) hands the trial's row of
+- the final action that ends a trial (a failed pick, or the placement), or a drop of the held
+  cube (:meth:`StudyTrial.dropped`), hands the trial's row of
   measures (:func:`telecam.study.measures.trial_row`: success, IoU, task / camera /
   manipulation / pick / place time, ``t_auto``, ``t_manual``, ``r_auto``, MPaI from the camera
   mode's log) to ``on_trial``, once. Attempts are recorded as in any session, their ``meta``
@@ -114,6 +115,10 @@ class StudyTrial:
         wp = session.workplace
         self.finals[attempt.action] = (wp.time, view)
         if wp.done and self.setup.kind == "trial":  # a final action is refused once the trial is done: once
+            self.on_trial(self.setup, self.measures(session))
+
+    def dropped(self, session: SessionState) -> None:
+        if self.setup.kind == "trial":
             self.on_trial(self.setup, self.measures(session))
 
     def measures(self, session: SessionState) -> dict[str, Any]:

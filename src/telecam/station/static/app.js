@@ -151,6 +151,7 @@
       case "rejected": push(T.rejected, m); return log(`refused: ${m.reason}`);
       case "camera": return log(`camera: ${m.event}`);
       case "error": push(T.errors, m); banner(m.message, "bad"); return log(`error: ${m.message}`);
+      case "notice": showVideoNotice(m.text); return log(m.text);
       default: return undefined;
     }
   }
@@ -212,9 +213,22 @@
       row.append(td);
     });
     if ($("trials")) $("trials").tBodies[0].prepend(row);
-    const what = m.action === "pick" ? "Pick" : `Place (IoU ${m.iou === null ? "–" : m.iou.toFixed(2)})`;
+    const what = m.action === "pick" ? "Pick" : m.action === "drop" ? "Cube dropped"
+      : `Place (IoU ${m.iou === null ? "–" : m.iou.toFixed(2)})`;
     banner(`${what}: ${m.success ? "success" : "failure"}${m.done ? " — trial over, Enter for a new one" : ""}`,
       m.success ? "ok" : "bad");
+  }
+
+  // A short line over the video for about 2 s (a drop; the same name as the refusals' notice).
+  function showVideoNotice(text) {
+    let n = $("notice");
+    if (!n) {
+      n = Object.assign(document.createElement("div"), { id: "notice", className: "overlay" });
+      Object.assign(n.style, { left: "50%", top: "40%", transform: "translateX(-50%)", color: "var(--bad)" });
+      $("video").append(n);
+    }
+    n.textContent = text; n.hidden = false;
+    clearTimeout(n.timer); n.timer = setTimeout(() => { n.hidden = true; }, 2000);
   }
 
   function banner(text, kind) {

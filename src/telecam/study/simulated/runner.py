@@ -6,7 +6,9 @@ rendered), and applies its :class:`~telecam.study.simulated.participant.Action` 
 workplace-camera bridge (:class:`~telecam.camera.driver.CameraDriver`): gripper commands in the
 viewing frame, the camera mode's tick with the trackpad or a view request, and the final actions
 ``close_gripper`` / ``open_gripper``. The physics runs at its
-own 2 ms step in between. A trial ends with the last final action (or after ``max_trial_s``).
+own 2 ms step in between. A pick counts when the workplace's pick rule decides it (the cube held
+off the table, :mod:`telecam.sim.grasp`): its ``pick_time`` is then. A trial ends with the last
+final action, a failed pick or a drop (or after ``max_trial_s``).
 """
 
 from __future__ import annotations
@@ -136,12 +138,14 @@ def run_trial(
             view = Viewpoint.from_offset(scene.camera - target.position).degrees
             if wp.phase == "pick":
                 wp.close_gripper()
-                finals["pick"] = (wp.time, view)
-            else:
-                wp.open_gripper()
+                finals["pick"] = (wp.time, view)  # the time becomes the decision's, below
+            elif wp.open_gripper() is not None and wp.trial.iou is not None:  # not a let-go while lifting
                 finals["place"] = (wp.time, view)
             continue
         _apply(wp, driver, act)
+    picked = [a.decided_time for a in wp.attempts if a.action == "pick" and a.decided_time is not None]
+    if picked and "pick" in finals:
+        finals["pick"] = (picked[-1], finals["pick"][1])
     summary = camera.log.summary()
     row = trial_row(wp, spec, mode, finals, summary, participant.counts, timed_out=not wp.done)
     row.update(meta or {})
