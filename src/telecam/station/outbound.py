@@ -7,7 +7,7 @@ that were given (an optional field left out is not sent). Units: seconds, metres
 - :class:`Hello` (on connect), :class:`Status` (a few times a second), :class:`TrialStart`,
   :class:`Outcome` (``trial``: after a final action), :class:`Prediction`, :class:`CameraEvent`
   (``camera``), :class:`ScoreMap` (``scores``), :class:`Recorded`, :class:`ModelSwap` (``model``),
-  :class:`Rejected` and :class:`Error`.
+  :class:`Rejected`, :class:`Error` and :class:`Notice`.
 
 >>> Rejected(reason="view request ignored: the gripper is moving").dump()
 {'type': 'rejected', 'reason': 'view request ignored: the gripper is moving'}
@@ -29,6 +29,7 @@ __all__ = [
     "Hello",
     "ModelSwap",
     "MotionStatus",
+    "Notice",
     "Outbound",
     "Outcome",
     "Prediction",
@@ -231,3 +232,10 @@ class Error(Outbound):
 
     type: Literal["error"] = "error"
     message: str
+
+
+class Notice(Outbound):
+    """A short line shown briefly on the video (``text``: for example ``"cube dropped"``); any part may send one."""
+
+    type: Literal["notice"] = "notice"
+    text: str

@@ -155,6 +155,7 @@
       case "camera": return log(`camera: ${m.event}`);
       case "scores": return window.telecamPanel && window.telecamPanel.update(m);  // panel.js: the model's mind
       case "error": push(T.errors, m); showVideoNotice(`error: ${m.message}`, "bad"); return log(`error: ${m.message}`);
+      case "notice": showVideoNotice(m.text, "bad"); return log(m.text);
       default: return undefined;
     }
   }
@@ -231,7 +232,8 @@
       row.append(td);
     });
     if ($("trials")) $("trials").tBodies[0].prepend(row);
-    const what = m.action === "pick" ? "Pick" : `Place (IoU ${m.iou === null ? "–" : m.iou.toFixed(2)})`;
+    const what = m.action === "pick" ? "Pick" : m.action === "drop" ? "Cube dropped"
+      : `Place (IoU ${m.iou === null ? "–" : m.iou.toFixed(2)})`;
     const over = T.hello && T.hello.new_trial === false ? " — trial over" : " — trial over, Enter for a new one";
     banner(`${what}: ${m.success ? "success" : "failure"}${m.done ? over : ""}`,
       m.success ? "ok" : "bad");
