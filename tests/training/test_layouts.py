@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from telecam.errors import UnknownChoiceError
+from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.model.config import ModelConfig
 from telecam.operators import generate
 from telecam.training import layouts
@@ -17,7 +17,7 @@ from telecam.training.layouts import CHOICE_SHARE, LayoutChoice, choose_layout, 
 from telecam.training.loop import train_model
 
 SMALL = ModelConfig(hidden=(32, 32, 32), motion_hidden=16, motion_dim=8)
-FAST = TrainConfig(epochs=1, along=0, progress=False, precision="fp32")
+FAST = TrainConfig(epochs=1, along=0, validation=0.0, progress=False, precision="fp32")
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +35,7 @@ def test_the_options_are_the_config_and_the_same_with_the_world_features() -> No
 def test_the_choice_sees_only_the_given_sequences_and_keeps_the_lower_held_out_error(
     sequences: list, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    sets = [(c, TrainingSet.build(sequences, c, along=0)) for c in layout_options(SMALL)]
+    sets = [(c, TrainingSet.build(sequences, c, along=2)) for c in layout_options(SMALL)]  # derived requests too
     origins = np.flatnonzero(np.arange(100) % 5)  # a cv fold's training part: the others are its test fold
     trained_on: list[set[int]] = []
 
@@ -44,7 +44,7 @@ def test_the_choice_sees_only_the_given_sequences_and_keeps_the_lower_held_out_e
         return train_model(data, *args, **kwargs)  # type: ignore[arg-type]
 
     monkeypatch.setattr(layouts, "train_model", spy)
-    choice, model = choose_layout(sets, origins, FAST)
+    choice, model = choose_layout(sets, origins, replace(FAST, along=2))
     assert model is not None and model.network.config == choice.config
     assert choice.how == "held-out error" and len(trained_on) == 2 and trained_on[0] == trained_on[1]
     assert trained_on[0] < set(origins.tolist())  # never the test fold; the held-out ones not either
@@ -67,9 +67,7 @@ def test_fit_records_the_choice_and_a_warm_start_keeps_its_layout(sequences: lis
     sequences = sequences[:60]
     result, choice = fit(sequences, SMALL, FAST)
     assert result.network.config == choice.config and result.extra["layout"]["chosen"] == choice.name
-    assert result.seconds > 0 and result.train_sequences == len(sequences) - choice.held_out  # the choice's model
-    refit, again = fit(sequences, SMALL, replace(FAST, refit=True))
-    assert again.name == choice.name and refit.train_sequences == len(sequences)  # trained again on all
+    assert result.seconds > 0 and result.train_sequences == len(sequences)  # trained again on all of them
     again, kept = fit(sequences, choice.config, FAST, init=result.network)
     assert kept.how == "given" and kept.config == choice.config and again.extra["layout"]["how"] == "given"
     _, off = fit(sequences, SMALL, replace(FAST, choose_layout=False))
@@ -79,3 +77,49 @@ def test_fit_records_the_choice_and_a_warm_start_keeps_its_layout(sequences: lis
 def test_an_unknown_way_of_choosing_is_refused() -> None:
     with pytest.raises(UnknownChoiceError, match="held-out error"):
         LayoutChoice(SMALL, "by hand")
+
+
+def test_in_cv_the_choice_never_sees_the_test_fold(sequences: list, monkeypatch: pytest.MonkeyPatch) -> None:
+    from telecam.training.cv import cross_validate, fold_indices
+
+    trained_on: list[set[int]] = []
+
+    def spy(data: TrainingSet, *args: object, **kwargs: object):  # type: ignore[no-untyped-def]
+        trained_on.append(set(data.origin.tolist()))
+        return train_model(data, *args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(layouts, "train_model", spy)
+    result = cross_validate(sequences, folds=2, variants=["contrastive-2s"], model_config=SMALL,
+                            train_config=replace(FAST, along=2))  # fmt: skip
+    tests = [set(f.tolist()) for f in fold_indices(len(sequences), 2, 0)]
+    assert len(trained_on) >= 2 and 0 <= result["contrastive-2s"]["world_folds"] <= 2
+    for seen in trained_on:  # every model (the choice's and the kept one) trained inside one fold's training part
+        assert any(not seen & test for test in tests)
+
+
+def test_only_the_default_layout_is_chosen_for_and_only_the_eligible_are_held_out(
+    sequences: list, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    by_hand = replace(SMALL, ablate=("world",))
+    assert layout_options(by_hand) == (by_hand,)  # features left out by hand are kept as given
+    sets = [(c, TrainingSet.build(sequences, c, along=0)) for c in layout_options(SMALL)]
+    everything, records = np.arange(100), np.arange(40, 100)  # base data, then the operator's records
+    trained_on: list[set[int]] = []
+
+    def spy(data: TrainingSet, *args: object, **kwargs: object):  # type: ignore[no-untyped-def]
+        trained_on.append(set(data.origin.tolist()))
+        return train_model(data, *args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(layouts, "train_model", spy)
+    choice, model = choose_layout(sets, everything, FAST, eligible=records)
+    held = set(everything.tolist()) - trained_on[0]
+    assert choice.how == "held-out error" and model is not None and len(held) == choice.held_out
+    assert held <= set(records.tolist()) and set(range(40)) <= trained_on[0]  # the base data always trains
+
+
+def test_a_warm_start_in_another_layout_is_refused(sequences: list) -> None:
+    from telecam.model.network import build_network
+
+    world = build_network(layout_options(SMALL)[1])
+    with pytest.raises(ConfigError, match="warm start's layout \\(world\\) is not the one given \\(default\\)"):
+        fit(sequences[:20], SMALL, FAST, init=world)

@@ -50,17 +50,16 @@ def recipe_commands(folder: str | Path, recipe: dict[str, object] | None = None)
     r = {**DEFAULT_RECIPE, **(recipe or {})}
     folder = Path(folder)
     data = str(folder / DEMONSTRATIONS_FILE)
-    return [
-        ["generate", "--n", str(r["n"]), "--seed", str(r["seed"]), "--style", str(r["style"]), "--out", data],
-        ["train", "--data", data, "--variant", str(r["variant"]), "--seed", str(r["seed"]), "--out", str(folder)],
-    ]
+    train = ["train", "--data", data, "--variant", str(r["variant"]), "--seed", str(r["seed"])]
+    generate = ["generate", "--n", str(r["n"]), "--seed", str(r["seed"]), "--style", str(r["style"]), "--out", data]
+    return [generate, [*train, "--no-choose-layout", "--out", str(folder)]]
 
 
 def reproduce_command(folder: str | Path, recipe: dict[str, object] | None = None) -> str:
     """The shell command that makes the default model in ``folder``.
 
     >>> reproduce_command("m").split(" && ")[1]
-    'telecam train --data m/demonstrations.jsonl --variant contrastive-2s --seed 0 --out m'
+    'telecam train --data m/demonstrations.jsonl --variant contrastive-2s --seed 0 --no-choose-layout --out m'
     """
     return " && ".join(shlex.join(["telecam", *c]) for c in recipe_commands(folder, recipe))
 
@@ -111,7 +110,7 @@ def ensure_default_model(
         return target
     r = {**DEFAULT_RECIPE, **(recipe or {})}
     # the default model's operator is the project's own `steady` style, whose layout is known (no
-    # world features, docs/model.md): no choice to make, and a first start 2.7 times shorter
+    # world features, docs/model.md): no choice to make (which would take 2.7 times the training)
     overrides = {"choose_layout": False, **_train_overrides(extra_train_args)}
     tcfg = TrainConfig(seed=int(str(r["seed"])), progress=False, **overrides)
     device = str(resolve_device(tcfg.device))

@@ -8,8 +8,9 @@ time nobody else wants), on one torch thread, so the video stream keeps its CPU.
 Whenever the database holds records it has not trained on, it trains a model of the serving
 model's configuration on the base records (e.g. the default model's simulated demonstrations)
 plus every database record, through
-:func:`telecam.training.loop.train_model` (with the requests along the flights, and model
-selection where the training settings ask for it), and
+:func:`telecam.training.layouts.fit` (with the requests along the flights, the input layout
+chosen on the operator's own records once they are enough to choose on, then kept while each
+round warm-starts from the last, and model selection where the training settings ask for it), and
 writes a checkpoint ``v0001``, ``v0002``, ...
 into its folder, then points ``latest.json`` at it. Both steps are atomic (write aside, then
 rename), so a reader never sees half a checkpoint.
@@ -129,6 +130,7 @@ def train_forever(settings: TrainerSettings, stop_file: str) -> None:
     _lower_priority(settings.nice, settings.idle)
     for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ[name] = str(settings.threads)
+    import numpy as np
     import torch
 
     from telecam.data.jsonl import read_sequences
@@ -136,7 +138,7 @@ def train_forever(settings: TrainerSettings, stop_file: str) -> None:
     from telecam.model.checkpoint import save_checkpoint
     from telecam.model.config import ModelConfig
     from telecam.training.config import TrainConfig
-    from telecam.training.layouts import fit
+    from telecam.training.layouts import LayoutChoice, fit
 
     torch.set_num_threads(settings.threads)
     _lower_priority(settings.nice, settings.idle)  # threads the imports started
@@ -149,6 +151,7 @@ def train_forever(settings: TrainerSettings, stop_file: str) -> None:
     version = settings.first_version
     trained_on = 0
     network = None  # each round starts from the last round's weights
+    chosen: LayoutChoice | None = None  # the layout's choice, once made
     parent = mp.parent_process()
     stop = Path(stop_file)
     while not _stopping(stop, parent):
@@ -164,15 +167,20 @@ def train_forever(settings: TrainerSettings, stop_file: str) -> None:
             _wait(stop, parent, settings.poll_s)
             continue
         start = time.perf_counter()
-        # the first round chooses the layout (where the settings ask for it); later rounds keep it
-        result, layout = fit([*base, *records], mcfg, tcfg, init=network)
+        # the layout is chosen on the operator's own records (never the base data); until they
+        # are enough to choose on, each round trains afresh in the layout given, then warm-starts
+        result, layout = fit([*base, *records], mcfg, tcfg, init=network if chosen else None,
+                             eligible=np.arange(len(base), len(base) + len(records)))  # fmt: skip
+        if layout.how != "too few sequences to choose":
+            chosen = chosen or layout  # the choice is kept, and recorded in every later checkpoint
         network, mcfg = result.network, layout.config
         seconds = time.perf_counter() - start
         name = f"v{version:04d}"
         tmp = out / f".{name}.tmp"
         shutil.rmtree(tmp, ignore_errors=True)
         info = {"version": version, "db_records": len(records), "base_records": len(base), "train": tcfg.to_json(),
-                "seconds": round(seconds, 3), "data": settings.db, "training": result.info()}  # fmt: skip
+                "seconds": round(seconds, 3), "data": settings.db,
+                "training": {**result.info(), "layout": chosen.info() if chosen else layout.info()}}  # fmt: skip
         save_checkpoint(tmp, network, mcfg, info)
         shutil.rmtree(out / name, ignore_errors=True)
         os.replace(tmp, out / name)

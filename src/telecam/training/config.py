@@ -34,7 +34,7 @@ class TrainConfig:
     second run trains on every sequence for the chosen number of epochs (else the chosen epoch's
     weights are kept).
     ``choose_layout``: choose, per operator, whether the world features go in
-    (:mod:`telecam.training.layouts`: on a held-out share, before training on everything).
+    (:mod:`telecam.training.layouts`: on a held-out share, then trained again on every sequence).
     ``along``: requests along each flight added to the training sequences
     (:mod:`telecam.training.augment`; 0 = the recorded requests alone, as in the paper).
     ``precision`` (:data:`~telecam.model.precision.TRAIN_PRECISIONS`): ``auto`` is bfloat16

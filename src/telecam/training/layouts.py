@@ -26,8 +26,9 @@ import torch
 from torch import nn
 
 from telecam.data.record import ControlSequence
-from telecam.errors import UnknownChoiceError
+from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.model.config import ModelConfig
+from telecam.model.features import DEFAULT_ABLATE
 from telecam.training.config import TrainConfig
 from telecam.training.dataset import TrainingSet
 from telecam.training.evaluate import evaluate_network
@@ -57,15 +58,16 @@ def layout_name(config: ModelConfig) -> str:
 
 
 def layout_options(config: ModelConfig) -> tuple[ModelConfig, ...]:
-    """The layouts a choice weighs for ``config``: itself and, where it leaves the world features
-    out, the same with them in (the paper's layout and one with them in have nothing to choose).
+    """The layouts a choice weighs for ``config``: for telecam's default layout
+    (:data:`~telecam.model.features.DEFAULT_ABLATE`), itself and the same with the world features
+    in; any other (the paper's, or features left out by hand with ``--ablate``) is kept as given.
 
     >>> [layout_name(c) for c in layout_options(ModelConfig())]
     ['default', 'world']
-    >>> len(layout_options(ModelConfig(features="paper"))), len(layout_options(ModelConfig(ablate=())))
-    (1, 1)
+    >>> [len(layout_options(ModelConfig(**k))) for k in ({"features": "paper"}, {"ablate": ()}, {"ablate": ("world",)})]
+    [1, 1, 1]
     """
-    if layout_name(config) == "world" or config.features == "paper":
+    if config.features == "paper" or config.ablate != DEFAULT_ABLATE:
         return (config,)
     return (config, replace(config, ablate=tuple(a for a in config.ablate if a != "world")))
 
@@ -108,7 +110,10 @@ class LayoutChoice:
 
 
 def choose_layout(
-    sets: Sequence[tuple[ModelConfig, TrainingSet]], origins: np.ndarray, config: TrainConfig
+    sets: Sequence[tuple[ModelConfig, TrainingSet]],
+    origins: np.ndarray,
+    config: TrainConfig,
+    eligible: np.ndarray | None = None,
 ) -> tuple[LayoutChoice, TrainResult | None]:
     """Choose among ``sets`` (each option's config and its inputs, built from the same sequences)
     using the recorded sequences ``origins`` ``(K,)`` (indices into those sequences) alone; also
@@ -116,12 +121,15 @@ def choose_layout(
 
     Each option trains on all but :data:`CHOICE_SHARE` of them (with the requests along their
     flights) and is scored on the held-out recorded requests; the lower mean error wins, the first
-    option on a tie (or where nothing succeeded among the held-out ones)."""
+    option on a tie (or where nothing succeeded among the held-out ones). ``eligible``: the only
+    origins that may be held out (the station's operator's records, not the base data trained on
+    beside them; default all). Under ``torch.distributed`` rank 0's choice is every rank's."""
     first_config, first = sets[0]
-    recorded = first.from_origins(origins, derived=False)
+    pool = origins if eligible is None else np.intersect1d(origins, eligible)
+    recorded = first.from_origins(pool, derived=False)
     if len(sets) == 1:
         return LayoutChoice(first_config), None
-    _, held = validation_split(recorded.task.numpy(), recorded.success.numpy(), CHOICE_SHARE, config.seed + 1)
+    _, held = validation_split(recorded.task.numpy(), recorded.success.numpy(), CHOICE_SHARE, config.seed, salt=11)
     if not len(held):
         return LayoutChoice(first_config, "too few sequences to choose"), None
     held_origins = recorded.origin[torch.from_numpy(held)]
@@ -132,8 +140,17 @@ def choose_layout(
         errors = evaluate_network(results[-1].network, cfg, data.from_origins(held_origins, derived=False))
         mean = float(errors.mean()) if len(errors) else float("inf")
         scores.append((layout_name(cfg), mean, 100.0 * float((errors <= 10.0).mean()) if len(errors) else 0.0))
-    best = min(range(len(sets)), key=lambda i: (scores[i][1], i))
+    best = _same_on_every_rank(min(range(len(sets)), key=lambda i: (scores[i][1], i)))
     return LayoutChoice(sets[best][0], "held-out error", tuple(scores), len(held)), results[best]
+
+
+def _same_on_every_rank(index: int) -> int:
+    """Rank 0's ``index`` under ``torch.distributed`` (ranks could differ in round-off), else ``index``."""
+    if not (torch.distributed.is_available() and torch.distributed.is_initialized()):
+        return index
+    box = [index]
+    torch.distributed.broadcast_object_list(box, src=0)
+    return int(box[0])
 
 
 def train_chosen(
@@ -141,21 +158,21 @@ def train_chosen(
     origins: np.ndarray,
     config: TrainConfig,
     *,
+    eligible: np.ndarray | None = None,
     init: nn.Module | None = None,
     on_epoch: Progress | None = None,
 ) -> tuple[TrainResult, LayoutChoice]:
-    """The layout chosen on the recorded sequences ``origins`` of ``sets`` (:func:`choose_layout`)
-    and its model: with ``config.refit``, trained again on all of them (the choice then costs no
-    data); else the one trained for the choice is kept, as an epoch chosen on a held-out split
-    is (:class:`~telecam.training.config.TrainConfig`). ``extra["layout"]`` records the choice,
-    ``seconds`` include it."""
+    """The layout chosen on the recorded sequences ``origins`` of ``sets`` (:func:`choose_layout`,
+    with its ``eligible``), trained again on all of them, so that the choice costs no data (on
+    the frozen families the model trained for the choice, on 85 % of the sequences, was 0.2-1.5
+    deg worse in mean error: docs/model.md). ``extra["layout"]`` records the choice, ``seconds``
+    include it."""
     start = time.perf_counter()
-    choice, chosen = choose_layout(sets, origins, config)
-    if chosen is None or config.refit:
-        data = next(d for c, d in sets if c == choice.config)
-        chosen = train_model(data.from_origins(origins), choice.config, config, init=init, on_epoch=on_epoch)
-    extra = {**chosen.extra, "layout": choice.info()}
-    return replace(chosen, extra=extra, seconds=time.perf_counter() - start), choice
+    choice, _ = choose_layout(sets, origins, config, eligible)
+    data = next(d for c, d in sets if c == choice.config)
+    result = train_model(data.from_origins(origins), choice.config, config, init=init, on_epoch=on_epoch)
+    extra = {**result.extra, "layout": choice.info()}
+    return replace(result, extra=extra, seconds=time.perf_counter() - start), choice
 
 
 def fit(
@@ -163,12 +180,18 @@ def fit(
     model_config: ModelConfig,
     config: TrainConfig,
     *,
+    eligible: np.ndarray | None = None,
     init: nn.Module | None = None,
     on_epoch: Progress | None = None,
 ) -> tuple[TrainResult, LayoutChoice]:
     """Train on ``sequences`` as :func:`~telecam.training.loop.train_model` does, in the layout
-    :func:`train_chosen` keeps where ``config.choose_layout`` asks for a choice. A warm start
+    :func:`train_chosen` keeps where ``config.choose_layout`` asks for a choice (``eligible``:
+    the indices of the sequences that may be held out for it; default all). A warm start
     (``init``, a network of ``model_config``) keeps that layout."""
+    warm_config = getattr(init, "config", model_config)
+    if warm_config != model_config:
+        given, warm = layout_name(model_config), layout_name(warm_config)
+        raise ConfigError(f"fit: the warm start's layout ({warm}) is not the one given ({given})")
     options = layout_options(model_config) if config.choose_layout and init is None else (model_config,)
     sets = [(cfg, TrainingSet.build(sequences, cfg, along=config.along)) for cfg in options]
-    return train_chosen(sets, np.arange(len(sequences)), config, init=init, on_epoch=on_epoch)
+    return train_chosen(sets, np.arange(len(sequences)), config, eligible=eligible, init=init, on_epoch=on_epoch)

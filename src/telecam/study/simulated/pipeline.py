@@ -4,7 +4,7 @@
    ``demo_trials`` manual trials on random layouts; their attempts become telecam-sequence v1
    records (through the workplace's recorder, i.e. :func:`telecam.data.state.record_attempt`);
 2. a viewpoint model (the default :class:`~telecam.model.config.ModelConfig`, 3 x 256) is
-   trained on those records (:func:`telecam.training.loop.train_network`), unless a model is given
+   trained on those records (:func:`telecam.training.layouts.fit`, the layout chosen on them), unless a model is given
    or no condition needs one;
 3. every participant runs the design (:mod:`telecam.study.simulated.sessions`), the model fixed;
 4. the trial table is analysed (:func:`telecam.study.analysis.analyze`), and with ``out`` the
