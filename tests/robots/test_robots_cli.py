@@ -76,3 +76,23 @@ def test_the_fakes_connect_and_the_bridge_opens(video: str) -> None:
     bridge.close()
     assert all(("disconnect", ()) in arm.calls for arm in fake.arms.values())
     assert open_bridge(RobotConfig(), width=32, height=32, fps=10.0) is None
+
+
+def test_the_recording_flag_and_the_camera_device_are_different_settings() -> None:
+    """``--no-video`` (StationConfig.video: no recording) and ``--video DEVICE`` (the robot's camera)
+    once shared a destination, so ``--no-video`` alone read as a device given without ``--robot ur``."""
+    import argparse
+
+    from telecam.cli.fields import add_config_flags, config_kwargs
+    from telecam.robots.config import RobotConfig
+    from telecam.station.config import StationConfig
+
+    p = argparse.ArgumentParser()
+    add_config_flags(p, StationConfig)
+    add_config_flags(p, RobotConfig)
+    args = p.parse_args(["--no-video"])
+    assert StationConfig(**config_kwargs(StationConfig, args)).video is False
+    assert RobotConfig(**config_kwargs(RobotConfig, args)).video_device is None
+    args = p.parse_args(["--robot", "ur", "--gripper-ip", "A", "--camera-ip", "B", "--video", "/dev/video0"])
+    assert RobotConfig(**config_kwargs(RobotConfig, args)).video_device == "/dev/video0"
+    assert StationConfig(**config_kwargs(StationConfig, args)).video is True

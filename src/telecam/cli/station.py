@@ -91,7 +91,7 @@ def _serve_on(config: StationConfig, robots: RobotConfig) -> int:
     config = replace(config, max_sessions=1)
     bridge = open_bridge(robots, width=config.width, height=config.height, fps=config.fps)
     print(f"telecam station: on the robots (gripper arm {robots.gripper_ip}, camera arm {robots.camera_ip}, "
-          f"video {robots.video}, servo {robots.servo}); one session at a time")  # fmt: skip
+          f"video {robots.video_device}, servo {robots.servo}); one session at a time")  # fmt: skip
     try:
         return serve(config, robot=bridge)
     finally:

@@ -25,7 +25,7 @@ ROBOTS: Final = ("sim", "ur")
 @dataclass(frozen=True)
 class RobotConfig:
     """``robot`` (one of :data:`ROBOTS`); for ``"ur"``: ``gripper_ip`` and ``camera_ip`` (the arms'
-    addresses or names), ``video`` (the camera's V4L2 device), ``servo`` (one of
+    addresses or names), ``video_device`` (the camera's V4L2 device, flag ``--video``), ``servo`` (one of
     :data:`~telecam.robots.ur.SERVO_MODES`). The fields' ``metadata`` make the flags
     (:mod:`telecam.cli.fields`)."""
 
@@ -40,9 +40,11 @@ class RobotConfig:
     camera_ip: str | None = field(
         default=None, metadata={"help": "--robot ur: address of the UR10e carrying the camera", "metavar": "B"}
     )
-    video: str | None = field(
-        default=None, metadata={"help": "--robot ur: the camera's V4L2 device (e.g. /dev/video0)", "metavar": "DEVICE"}
-    )
+    video_device: str | None = field(
+        default=None,
+        metadata={"help": "--robot ur: the camera's V4L2 device (e.g. /dev/video0)", "metavar": "DEVICE",
+                  "flag": "--video"},  # not `video`: StationConfig.video is the recording (--no-video)
+    )  # fmt: skip
     servo: str = field(
         default="joint",
         metadata={"help": "--robot ur: joint (servoJ, default) or pose (servoL)", "choices": SERVO_MODES},
@@ -53,7 +55,7 @@ class RobotConfig:
             raise UnknownChoiceError("robot", self.robot, ROBOTS)
         if self.servo not in SERVO_MODES:
             raise UnknownChoiceError("servo mode", self.servo, SERVO_MODES)
-        hardware = {"--gripper-ip": self.gripper_ip, "--camera-ip": self.camera_ip, "--video": self.video}
+        hardware = {"--gripper-ip": self.gripper_ip, "--camera-ip": self.camera_ip, "--video": self.video_device}
         if self.robot == "ur":
             missing = [flag for flag, value in hardware.items() if value is None or not str(value).strip()]
             if missing:
@@ -77,7 +79,7 @@ def open_bridge(
     from telecam.robots.video import AVVideo
 
     hosts = {"gripper": str(config.gripper_ip), "camera": str(config.camera_ip)}  # checked: given for "ur"
-    video = AVVideo(str(config.video), width=width, height=height, fps=fps)
+    video = AVVideo(str(config.video_device), width=width, height=height, fps=fps)
     try:
         robot = URRobot(hosts, servo=config.servo, connect=connect)
     except BaseException:
