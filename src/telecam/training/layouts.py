@@ -129,7 +129,7 @@ def choose_layout(
     recorded = first.from_origins(pool, derived=False)
     if len(sets) == 1:
         return LayoutChoice(first_config), None
-    _, held = validation_split(recorded.task.numpy(), recorded.success.numpy(), CHOICE_SHARE, config.seed, salt=11)
+    _, held = validation_split(recorded.task.numpy(), recorded.success.numpy(), CHOICE_SHARE, config.seed)
     if not len(held):
         return LayoutChoice(first_config, "too few sequences to choose"), None
     held_origins = recorded.origin[torch.from_numpy(held)]

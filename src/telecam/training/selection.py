@@ -27,14 +27,11 @@ MIN_VALIDATION = 8
 """Fewer held-out sequences than this measure nothing: training then keeps every epoch's last weights."""
 
 
-def validation_split(
-    task: np.ndarray, success: np.ndarray, share: float, seed: int, salt: int = 7
-) -> tuple[np.ndarray, np.ndarray]:
+def validation_split(task: np.ndarray, success: np.ndarray, share: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """Indices ``(train, held_out)`` (sorted) of ``S`` sequences with ``task`` ``(S,)`` ints and
     ``success`` ``(S,)`` bools: a ``share`` of each (task, success) stratum held out,
-    seeded (``floor(share * size + 0.5)``: halves round up; ``salt`` keeps the draws of splits
-    made for different purposes apart). No split (everything trains) when it would hold out
-    fewer than :data:`MIN_VALIDATION`.
+    seeded (``floor(share * size + 0.5)``: halves round up). No split (everything trains) when it
+    would hold out fewer than :data:`MIN_VALIDATION`.
 
     >>> task, ok = np.array([0] * 60 + [1] * 40), np.array([True, False] * 50)
     >>> train, held = validation_split(task, ok, 0.2, seed=0)
@@ -47,7 +44,7 @@ def validation_split(
     everything = (np.arange(n), np.zeros(0, dtype=np.int64))
     if share <= 0 or n == 0:
         return everything
-    rng = np.random.default_rng([seed, salt])
+    rng = np.random.default_rng([seed, 7])
     held: list[np.ndarray] = []
     for t in np.unique(task):
         for ok in (False, True):
