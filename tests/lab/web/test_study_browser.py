@@ -302,12 +302,14 @@ def test_the_pages_say_what_enter_does_show_refusals_and_what_the_scale_means(br
     at_step(page, 0, "intro")
     page.click("#next")
     at_step(page, 1, "tutorial")
-    page.wait_for_function("window.telecam.connected && window.telecam.frames > 2", timeout=20_000)
+    # the first status too: the predicates below read it (frames can come before it)
+    page.wait_for_function("window.telecam.connected && window.telecam.frames > 2 && window.telecam.status",
+                           timeout=20_000)  # fmt: skip
     page.keyboard.press("Space")  # a missed grasp ends the practice trial: Enter starts it again
     page.wait_for_function("window.telecam.trials.some((t) => t.done)", timeout=10_000)
     assert "trial over, Enter for a new one" in page.text_content("#banner")
     page.keyboard.press("Enter")
-    page.wait_for_function("window.telecam.status.phase === 'pick'", timeout=10_000)
+    page.wait_for_function("window.telecam.status && window.telecam.status.phase === 'pick'", timeout=10_000)
     page.click("#next")
     trial = at_step(page, 2, "trial")
     start_trial(page, 2)
