@@ -78,10 +78,12 @@ class URArm:
 _SPEED = tuple(float(np.radians(v)) for v in (120, 120, 180, 180, 180, 180))
 _LOWER = (-_FULL_TURN, -_FULL_TURN, -np.pi, -_FULL_TURN, -_FULL_TURN, -_FULL_TURN)
 _UPPER = (_FULL_TURN, _FULL_TURN, np.pi, _FULL_TURN, _FULL_TURN, _FULL_TURN)
+_E_SERIES_D = (0.1807, 0.0, 0.0, 0.17415, 0.11985, 0.11655)
+"""The d parameters (m) the UR16e and UR10e share (Universal Robots' published DH tables); a differs."""
 
 UR16E = URArm(
     "ur16e",
-    d=(0.1807, 0.0, 0.0, 0.17415, 0.11985, 0.11655),
+    d=_E_SERIES_D,
     a=(0.0, -0.4784, -0.36, 0.0, 0.0, 0.0),
     lower=_LOWER,
     upper=_UPPER,
@@ -91,7 +93,7 @@ UR16E = URArm(
 """The gripper's arm (paper Sec. 3.3): 900 mm reach, 16 kg payload."""
 UR10E = URArm(
     "ur10e",
-    d=(0.1807, 0.0, 0.0, 0.17415, 0.11985, 0.11655),
+    d=_E_SERIES_D,
     a=(0.0, -0.6127, -0.57155, 0.0, 0.0, 0.0),
     lower=_LOWER,
     upper=_UPPER,
