@@ -125,10 +125,10 @@ def choose_layout(
     origins that may be held out (the station's operator's records, not the base data trained on
     beside them; default all). Under ``torch.distributed`` rank 0's choice is every rank's."""
     first_config, first = sets[0]
-    pool = origins if eligible is None else np.intersect1d(origins, eligible)
-    recorded = first.from_origins(pool, derived=False)
     if len(sets) == 1:
         return LayoutChoice(first_config), None
+    pool = origins if eligible is None else np.intersect1d(origins, eligible)
+    recorded = first.from_origins(pool, derived=False)
     _, held = validation_split(recorded.task.numpy(), recorded.success.numpy(), CHOICE_SHARE, config.seed)
     if not len(held):
         return LayoutChoice(first_config, "too few sequences to choose"), None
