@@ -18,13 +18,16 @@ from telecam.data.video import recorded_video
 from telecam.export.video import IMAGE_KEY, VIDEO_PATH
 from tests.station.station_helpers import record_attempts
 
-N = 3
+N = 50
+"""Attempts recorded and exported (issue 17: an export of 50 attempts reads back frame for frame)."""
+TICKS = [6 + (7 * i) % 23 for i in range(N)]
+"""Each attempt's flight in ticks, so that the episodes differ in length (6 to 28)."""
 
 
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("rec")
-    records, shown, _, _ = record_attempts(tmp, attempts=N)
+    records, shown, _, _ = record_attempts(tmp, attempts=N, ticks=TICKS)
     with SequenceStore(tmp / "s.db") as store:
         for r in records:
             store.add(r)
@@ -40,6 +43,7 @@ def test_an_export_reads_the_recorded_frames(recorded, capsys) -> None:
     assert info["video_path"] == VIDEO_PATH and info["fps"] == 30
     assert info["features"][IMAGE_KEY]["dtype"] == "video" and info["features"][IMAGE_KEY]["shape"] == [36, 64, 3]
     counts = [len(f) for f in shown]
+    assert len(set(counts)) > 10  # episodes of many lengths
     assert info["total_frames"] == sum(counts)
     data = pq.read_table(out / "data/chunk-000/file-000.parquet").to_pandas()
     assert IMAGE_KEY not in data.columns  # a video is no column of the data files

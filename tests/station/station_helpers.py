@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -141,10 +141,11 @@ class ShownFrames(LatestFrame):
 
 
 def record_attempts(
-    folder: Path, attempts: int = 2, *, budget_mb: float = 100.0, ticks: int = 12, **config: Any
+    folder: Path, attempts: int = 2, *, budget_mb: float = 100.0, ticks: int | Sequence[int] = 12, **config: Any
 ) -> tuple[list[ControlSequence], list[list[tuple[Any, bytes]]], VideoStore, list[str]]:
     """Run a session with a video recorder through ``attempts`` pick attempts (a few idle ticks, a
-    view request, ``ticks`` ticks of flight, the final action, a new trial), ticked by its runner as
+    view request, ``ticks`` ticks of flight (or ``ticks[i]`` for attempt ``i``), the final action, a new
+    trial), ticked by its runner as
     the station ticks it. Returns the records, the frames the page was sent during each attempt,
     the store (flushed; files under ``folder/s.db.videos``) and the notices the store gave."""
     notices: list[str] = []
@@ -158,9 +159,10 @@ def record_attempts(
     per_attempt: list[list[tuple[Any, bytes]]] = []
     seq = 0
     with h:
-        for _ in range(attempts):
+        for i in range(attempts):
             start = len(frames.shown) - 1 if per_attempt else 0  # the frame of the tick that began the trial
-            script = [None] * 4 + [Request(seq + 1)] + [None] * ticks + [Toggle(seq + 2)]
+            flight = ticks if isinstance(ticks, int) else ticks[i]
+            script = [None] * 4 + [Request(seq + 1)] + [None] * flight + [Toggle(seq + 2)]
             seq += 2
             for message in script:
                 if message is not None:
