@@ -139,10 +139,10 @@ def test_predictor_ranks_feasible_views(make_sequence, variant: str) -> None:
         assert bool(cfg.region.contains(v.view.theta, v.view.phi))
         assert np.linalg.norm(v.position - state.target.position) == pytest.approx(0.6)
     # bfloat16 (the fast path) ranks like float32 on the same network
-    p16 = ViewpointPredictor(pred.network, cfg, precision="bf16")
+    p16 = ViewpointPredictor(pred.network, cfg, precision="bf16", search="full")
     z16, z32 = p16.logits(state), pred.logits(state)
     assert np.corrcoef(z16, z32)[0, 1] > 0.99
-    assert p16.predict(state, 1)[0].view in [v.view for v in views]
+    assert p16.best(state)[0][0] in pred.best(state, 5)[0]  # its best candidate among float32's top 5
 
 
 @pytest.mark.parametrize("variant", ["contrastive-2s", "contrastive-0s"])

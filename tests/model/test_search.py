@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from telecam.errors import ConfigError
 from telecam.geometry.candidates import CandidateSet
-from telecam.model.search import CoarseToFine, farthest_points
+from telecam.model.search import REFINE_DEG, REFINE_STEPS, CoarseToFine, farthest_points, mean_shift
 
 DIRS = CandidateSet().directions
 PLAN = CoarseToFine(DIRS)
@@ -76,3 +76,50 @@ def test_bad_plans_are_refused() -> None:
         CoarseToFine(DIRS, stride=0)
     with pytest.raises(ConfigError, match="need 1 <= m <= 269"):
         farthest_points(DIRS, 0)
+
+
+def test_the_refinement_window_is_a_labels_radius() -> None:
+    from telecam.training.labels import D_T_DEG
+
+    assert REFINE_DEG == D_T_DEG
+
+
+def test_mean_shift_finds_the_centre_of_a_plateau_off_the_grid() -> None:
+    """Scores high within D_T of views that lie between candidates (200 of them, inside the region):
+    the best candidate is anywhere on the plateau (6.6 deg off on average); the mean shift's default
+    2 steps land 2.3 deg from the view on average, 10 steps (converged) 1.3 deg."""
+    rng = np.random.default_rng(0)
+    near = (np.cos(np.radians(15.0)) <= DIRS @ DIRS.T).sum(1)
+    interior = np.flatnonzero(near >= 0.9 * near.max())  # a whole plateau inside the region
+    views = DIRS[rng.choice(interior, 200)] + rng.normal(0.0, 0.03, (200, 3))
+    views /= np.linalg.norm(views, axis=1, keepdims=True)
+    inside = np.degrees(np.arccos(np.clip(views @ DIRS.T, -1, 1))) <= REFINE_DEG
+    p = np.where(inside, 0.8, 0.05) + rng.uniform(0.0, 0.05, inside.shape)
+    start = DIRS[np.argmax(p, axis=1)]
+    before = np.degrees(np.arccos(np.clip((start * views).sum(1), -1, 1)))
+    for steps, mean, most in ((REFINE_STEPS, 3.0, 6.0), (10, 2.0, 4.0)):
+        x = mean_shift(DIRS, p, start, steps=steps)
+        assert np.linalg.norm(x, axis=1) == pytest.approx(np.ones(200))
+        err = np.degrees(np.arccos(np.clip((x * views).sum(1), -1, 1)))
+        assert err.mean() < mean and err.max() < most and before.mean() > 5.0
+
+
+def test_a_predictors_best_view_is_the_refined_one(make_sequence) -> None:
+    import torch
+
+    from telecam.data.state import ManipulationState
+    from telecam.model.config import ModelConfig
+    from telecam.model.network import build_network
+    from telecam.model.predictor import ViewpointPredictor
+
+    cfg = ModelConfig(hidden=(32, 32, 32))
+    torch.manual_seed(3)
+    pred = ViewpointPredictor(build_network(cfg), cfg, precision="fp32", search="full")
+    state = ManipulationState.of(make_sequence())
+    z = pred.logits(state)
+    want = cfg.region.project(mean_shift(DIRS, 1.0 / (1.0 + np.exp(-z[None])), DIRS[[int(np.argmax(z))]]))[0]
+    view = pred.predict(state, 3)
+    got = (view[0].position - state.target.position) / cfg.region.radius
+    assert got == pytest.approx(want, abs=1e-9) and bool(cfg.region.contains(view[0].view.theta, view[0].view.phi))
+    assert view[0].score == pytest.approx(1.0 / (1.0 + np.exp(-z.max())))  # its candidate's score
+    assert [v.view for v in view[1:]] == [v.view for v in pred.predict(state, 3)[1:]]  # the alternatives: candidates

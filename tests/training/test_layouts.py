@@ -49,11 +49,20 @@ def test_the_choice_sees_only_the_given_sequences_and_keeps_the_lower_held_out_e
     assert choice.how == "held-out error" and len(trained_on) == 2 and trained_on[0] == trained_on[1]
     assert trained_on[0] < set(origins.tolist())  # never the test fold; the held-out ones not either
     assert choice.held_out == len(origins) - len(trained_on[0]) == pytest.approx(CHOICE_SHARE * len(origins), abs=2)
-    names = [n for n, _, _ in choice.scores]
-    means = [m for _, m, _ in choice.scores]
+    names = [n for n, _, _, _ in choice.scores]
+    means = [m for _, m, _, _ in choice.scores]
     assert names == ["default", "world"] and choice.name == names[int(np.argmin(means))]
+    assert choice.scores[0][3] == 0.0 and choice.info()["options"]["world"]["t"] == choice.scores[1][3]
     assert choice.info()["chosen"] == choice.name and set(choice.info()["options"]) == {"default", "world"}
     assert choice.name in choice.summary() and "held-out" in choice.summary()
+
+
+def test_the_paired_t_says_how_sure_a_choice_is() -> None:
+    rng = np.random.default_rng(0)
+    first = rng.uniform(5.0, 40.0, 40)
+    assert abs(layouts.paired_t(first, first - 0.5 + rng.normal(0.0, 8.0, 40))) < 2.0  # within the noise
+    assert layouts.paired_t(first, first - 10.0 + rng.normal(0.0, 8.0, 40)) > 5.0
+    assert layouts.paired_t(first, first + 3.0) == -np.inf and layouts.paired_t(first, first) == 0.0
 
 
 def test_too_few_sequences_keep_the_given_layout(sequences: list) -> None:

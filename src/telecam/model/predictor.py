@@ -14,7 +14,7 @@ from torch import nn
 from telecam.data.state import ManipulationState
 from telecam.errors import UnknownChoiceError
 from telecam.geometry.candidates import CandidateSet
-from telecam.geometry.spherical import Viewpoint
+from telecam.geometry.spherical import Viewpoint, directions_to_spherical
 from telecam.model.api import ScoredView
 from telecam.model.checkpoint import load_checkpoint
 from telecam.model.config import ModelConfig
@@ -23,7 +23,7 @@ from telecam.model.network import StateShare, ViewpointScorer
 from telecam.model.packed import PackedLinear, PackedMLP
 from telecam.model.precision import resolve_device, resolve_precision
 from telecam.model.quantized import quantize_mlp
-from telecam.model.search import SEARCHES, CoarseToFine
+from telecam.model.search import SEARCHES, CoarseToFine, mean_shift
 
 __all__ = ["SEARCHES", "ViewpointPredictor"]
 
@@ -148,23 +148,50 @@ class ViewpointPredictor:
     def best(self, state: ManipulationState, top_k: int = 1) -> tuple[NDArray[np.intp], np.ndarray, int]:
         """The ``top_k`` best candidates' indices (into ``self.candidates``) and logits, best first,
         and how many candidates were scored to find them (``self.search``)."""
+        idx, z, n, _ = self._search(state, top_k)
+        return idx, z, n
+
+    def _search(
+        self, state: ManipulationState, top_k: int
+    ) -> tuple[NDArray[np.intp], np.ndarray, int, tuple[NDArray[np.intp], np.ndarray]]:
+        """:meth:`best`, and every candidate scored on the way with its logit."""
         if self._scorer:
-            return self.plan.best(self._logits_fn(state), top_k)
+            fn = self._logits_fn(state)
+            scored: list[tuple[NDArray[np.intp], np.ndarray]] = []
+
+            def score(idx: NDArray[np.intp]) -> np.ndarray:
+                z = fn(idx)
+                scored.append((idx, z))
+                return z
+
+            best, zb, n = self.plan.best(score, top_k)
+            return best, zb, n, (np.concatenate([i for i, _ in scored]), np.concatenate([z for _, z in scored]))
         z = self.logits(state)  # regression: a cosine per candidate, no network work per candidate
         k = max(1, min(int(top_k), len(z)))
         order = np.argsort(-z, kind="stable")[:k]
-        return order, z[order], len(z)
+        return order, z[order], len(z), (np.arange(len(z)), z)
 
     def predict(self, state: ManipulationState, top_k: int = 1) -> list[ScoredView]:
         """The ``top_k`` best feasible views, best first. With the ``coarse`` search, the best
         is the full scan's (docs/model.md) and the rest are the best of what it scored: the
         refined neighbourhoods, then the coarse set (about 13 deg apart, which is what distinct
-        alternatives need); ``search="full"`` for the exact top-k of every candidate."""
-        best, z, _ = self.best(state, top_k)
+        alternatives need); ``search="full"`` for the exact top-k of every candidate. The best
+        is then moved off the candidate grid to the centre of the good scores about it
+        (:func:`~telecam.model.search.mean_shift`, into the feasible region); its score stays its
+        candidate's."""
+        best, z, _, (idx, zs) = self._search(state, top_k)
         p = self._probability(z)
         r = self.config.region.radius
         positions = state.target.position + r * self._dirs[best]  # (k, 3), one pass for all k
         theta, phi = self.candidates.theta[best].tolist(), self.candidates.phi[best].tolist()
+        if self._scorer:
+            x = mean_shift(self._dirs[idx], self._probability(zs), self._dirs[best[:1]])[0]
+            t0, p0, _ = directions_to_spherical(x)
+            if not self.config.region.contains(t0, p0):
+                t0, p0 = self.config.region.clamp(t0, p0)
+                x = self.config.region.project(x)
+            theta[0], phi[0] = float(t0), float(p0)
+            positions[0] = state.target.position + r * x
         return [
             ScoredView(Viewpoint(t, f, r), positions[j], s)
             for j, (t, f, s) in enumerate(zip(theta, phi, p.tolist(), strict=True))

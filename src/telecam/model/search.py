@@ -9,6 +9,10 @@ scores a coarse subset (one in eight, spread by farthest-point sampling, about 1
 then every candidate near the ``refine`` best coarse ones, and ranks what it scored: about a
 quarter of the work; the figures for how often it finds the full scan's best view are in docs/model.md
 (``telecam bench predict`` prints them for the model it times).
+
+The best view returned is then refined off the candidate grid (:func:`mean_shift`): a label marks
+every candidate within ``D_T`` of the operator's view as good, so the scores form a plateau of about
+that radius, and its centre is a better estimate of the view than its highest candidate.
 """
 
 from __future__ import annotations
@@ -21,10 +25,54 @@ from numpy.typing import NDArray
 
 from telecam.errors import ConfigError
 
-__all__ = ["SEARCHES", "CoarseToFine", "farthest_points"]
+__all__ = ["REFINE_DEG", "REFINE_STEPS", "SEARCHES", "CoarseToFine", "farthest_points", "mean_shift"]
 
 SEARCHES = ("coarse", "full")
 """How a predictor finds its best views: ``coarse`` (:class:`CoarseToFine`) or ``full`` (every candidate)."""
+
+
+REFINE_DEG = 10.0
+"""The radius (degrees) of :func:`mean_shift`'s window: a positive label's, ``D_T``
+(:data:`telecam.training.labels.D_T_DEG`; a test keeps the two equal)."""
+REFINE_STEPS = 2
+"""Mean-shift steps: on the tuning families 1 step gave nearly all of the gain, more than 2 none
+(docs/model.md)."""
+
+
+def mean_shift(
+    directions: NDArray[np.float64],
+    probability: NDArray[np.float64],
+    start: NDArray[np.float64],
+    radius_deg: float = REFINE_DEG,
+    steps: int = REFINE_STEPS,
+) -> NDArray[np.float64]:
+    """From each ``start`` ``(S, 3)``, ``steps`` moves to the probability-weighted mean direction of
+    the candidates ``directions`` ``(N, 3)`` within ``radius_deg`` of it (``probability`` ``(S, N)``,
+    in ``[0, 1]``; a window with no weight stays put). Returns unit directions ``(S, 3)``.
+
+    Measured on the tuning families (5-fold cv, the same models, docs/model.md): 0.9-1.8 points
+    more within 10 deg than the best candidate, and a mean error 0.2-0.5 deg lower.
+
+    >>> d = np.array([[1.0, 0, 0], [0.985, 0.174, 0], [0.985, -0.174, 0], [0, 1.0, 0]])
+    >>> p = np.array([[0.9, 0.9, 0.1, 0.9]])
+    >>> x = mean_shift(d, p, d[:1])  # to the middle of the two good ones, 10 deg apart
+    >>> round(float(np.degrees(np.arctan2(x[0, 1], x[0, 0]))), 1)  # (the third drops out of the window)
+    5.0
+    """
+    d = np.asarray(directions, dtype=np.float64)
+    p = np.atleast_2d(np.asarray(probability, dtype=np.float64))
+    x = np.atleast_2d(np.asarray(start, dtype=np.float64))
+    cos_r = float(np.cos(np.radians(radius_deg)))
+    window = None
+    for _ in range(steps):
+        now = x @ d.T >= cos_r  # (S, N)
+        if window is not None and np.array_equal(now, window):
+            break  # the same window: the same mean
+        window = now
+        m = (p * now) @ d
+        norm = np.sqrt((m * m).sum(1))
+        x = np.where(norm[:, None] > 1e-12, m / np.maximum(norm, 1e-12)[:, None], x)
+    return x
 
 
 def farthest_points(directions: NDArray[np.float64], m: int) -> NDArray[np.intp]:

@@ -9,6 +9,7 @@ from torch import nn
 
 from telecam.model.config import ModelConfig
 from telecam.model.network import ViewpointScorer
+from telecam.model.search import mean_shift
 from telecam.training.dataset import TrainingSet
 from telecam.training.loop import autocast
 
@@ -22,7 +23,8 @@ def predict_directions(
     network: nn.Module, config: ModelConfig, data: TrainingSet, precision: str = "fp32"
 ) -> NDArray[np.float64]:
     """The predicted view (world unit direction from the target) of every sequence, ``(S, 3)``,
-    by scoring every candidate (``precision`` ``fp32`` or ``bf16``, on the network's device)."""
+    by scoring every candidate (``precision`` ``fp32`` or ``bf16``, on the network's device): the
+    best candidate refined as the predictor refines it (:func:`~telecam.model.search.mean_shift`)."""
     device = next(network.parameters()).device
     data = data.to(device)
     out = []
@@ -31,7 +33,9 @@ def predict_directions(
         with autocast(precision, device):
             if isinstance(network, ViewpointScorer):
                 logits = network(data.state[sl], data.motion[sl], data.candidates[sl]).float()
-                out.append(data.directions[logits.argmax(1)].cpu().numpy())
+                dirs = data.directions.cpu().numpy()
+                start = dirs[logits.argmax(1).cpu().numpy()]
+                out.append(config.region.project(mean_shift(dirs, torch.sigmoid(logits).cpu().numpy(), start)))
             else:
                 local = network(data.state[sl], data.motion[sl]).double()
                 world = torch.einsum("sij,sj->si", data.frame[sl], local).cpu().numpy()

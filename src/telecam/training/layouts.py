@@ -8,8 +8,9 @@ chooses in the target's and the gripper's frames they cost 1-2 deg (docs/model.m
 default suits every operator, and the choice is made the way the epoch is chosen
 (:mod:`telecam.training.selection`): each option is trained on all but a stratified
 :data:`CHOICE_SHARE` of the training sequences, every candidate of the held-out recorded
-requests is scored, and the option with the lower held-out mean angle error is kept; the
-chosen layout is then trained on every sequence (:func:`fit`). The test fold of a
+requests is scored, and the option with the lower held-out mean angle error is kept (the
+paired t-statistic of the difference, :func:`paired_t`, is recorded beside it: how sure the
+choice is); the chosen layout is then trained on every sequence (:func:`fit`). The test fold of a
 cross-validation never takes part (:func:`telecam.training.cv.cross_validate` calls
 :func:`choose_layout` on each fold's training part).
 """
@@ -36,7 +37,8 @@ from telecam.training.loop import Progress, TrainResult, train_model
 from telecam.training.selection import validation_split
 
 __all__ = [
-    "CHOICE_SHARE", "HOW", "LayoutChoice", "choose_layout", "fit", "layout_name", "layout_options", "train_chosen",
+    "CHOICE_SHARE", "HOW", "LayoutChoice", "choose_layout", "fit", "layout_name", "layout_options",
+    "paired_t", "train_chosen",
 ]  # fmt: skip
 
 CHOICE_SHARE = 0.15
@@ -75,12 +77,13 @@ def layout_options(config: ModelConfig) -> tuple[ModelConfig, ...]:
 @dataclass(frozen=True)
 class LayoutChoice:
     """The layout kept (``config``) and what chose it: ``how`` (:data:`HOW`), and per option its
-    name, the held-out mean angle error (degrees) and share within 10 deg (percent), over
-    ``held_out`` recorded sequences."""
+    name, the held-out mean angle error (degrees), share within 10 deg (percent) and paired
+    t-statistic against the first option (:func:`paired_t`; 0 for the first), over ``held_out``
+    recorded sequences."""
 
     config: ModelConfig
     how: str = "given"
-    scores: tuple[tuple[str, float, float], ...] = ()
+    scores: tuple[tuple[str, float, float, float], ...] = ()
     held_out: int = 0
 
     def __post_init__(self) -> None:
@@ -97,16 +100,40 @@ class LayoutChoice:
             "chosen": self.name,
             "how": self.how,
             "held_out_sequences": self.held_out,
-            "options": {n: {"mean_deg": round(m, 3), "within_10": round(w, 2)} for n, m, w in self.scores},
+            "options": {
+                n: {"mean_deg": round(m, 3), "within_10": round(w, 2), "t": t if np.isfinite(t) else None}
+                for n, m, w, t in self.scores
+            },
         }
 
     def summary(self) -> str:
-        """One line for a person: ``layout world (held-out 13.9 deg, 72.0 % within 10; default 37.9, 4.2 %)``."""
+        """One line for a person: ``layout world (held-out 13.9 deg, 72.0 % within 10, t 6.1;
+        default 37.9 deg, 4.2 % within 10; 48 sequences)``."""
         if self.how != "held-out error":
             return f"layout {self.name} ({self.how})"
-        parts = {n: f"{m:.1f} deg, {w:.1f} % within 10" for n, m, w in self.scores}
+        parts = {n: f"{m:.1f} deg, {w:.1f} % within 10" + (f", t {t:.1f}" if i else "")
+                 for i, (n, m, w, t) in enumerate(self.scores)}  # fmt: skip
         others = "; ".join(f"{n} {p}" for n, p in parts.items() if n != self.name)
         return f"layout {self.name} (held-out {parts[self.name]}; {others}; {self.held_out} sequences)"
+
+
+def paired_t(first: np.ndarray, other: np.ndarray) -> float:
+    """The paired t-statistic of ``first - other`` ``(n,)`` (errors of the same sequences): positive
+    where ``other`` is lower; ``0`` for fewer than 2 pairs, ``+-inf`` for a constant nonzero gain.
+
+    >>> paired_t(np.array([20.0, 30.0, 25.0]), np.array([10.0, 21.0, 14.0]))
+    17.3205
+    >>> paired_t(np.array([20.0, 30.0]), np.array([19.0, 31.0])), paired_t(np.array([5.0]), np.array([1.0]))
+    (0.0, 0.0)
+    """
+    d = np.asarray(first, dtype=np.float64) - np.asarray(other, dtype=np.float64)
+    if d.size < 2:
+        return 0.0
+    sd = float(d.std(ddof=1))
+    mean = float(d.mean())
+    if sd <= 1e-9 * max(1.0, abs(mean)):  # constant up to round-off
+        return 0.0 if mean == 0.0 else float(np.copysign(np.inf, mean))
+    return round(mean / (sd / float(np.sqrt(d.size))), 4)
 
 
 def choose_layout(
@@ -121,7 +148,10 @@ def choose_layout(
 
     Each option trains on all but :data:`CHOICE_SHARE` of them (with the requests along their
     flights) and is scored on the held-out recorded requests; the lower mean error wins, the first
-    option on a tie (or where nothing succeeded among the held-out ones). ``eligible``: the only
+    option on a tie (or where nothing succeeded among the held-out ones). A rule that kept the
+    first unless another won by a paired t of 2 was measured and not taken: it kept the default
+    in 2 of 5 folds of the tuning family ``courier`` (t 1.0 and 2.0) whose test errors were
+    8-14 deg lower with the world features (docs/model.md). ``eligible``: the only
     origins that may be held out (the station's operator's records, not the base data trained on
     beside them; default all). Under ``torch.distributed`` rank 0's choice is every rank's."""
     first_config, first = sets[0]
@@ -134,12 +164,14 @@ def choose_layout(
         return LayoutChoice(first_config, "too few sequences to choose"), None
     held_origins = recorded.origin[torch.from_numpy(held)]
     train_origins = np.setdiff1d(np.asarray(origins), held_origins.numpy())
-    scores, results = [], []
+    scores, results, errors = [], [], []
     for cfg, data in sets:
         results.append(train_model(data.from_origins(train_origins), cfg, config))
-        errors = evaluate_network(results[-1].network, cfg, data.from_origins(held_origins, derived=False))
-        mean = float(errors.mean()) if len(errors) else float("inf")
-        scores.append((layout_name(cfg), mean, 100.0 * float((errors <= 10.0).mean()) if len(errors) else 0.0))
+        e = evaluate_network(results[-1].network, cfg, data.from_origins(held_origins, derived=False))
+        errors.append(e)
+        mean = float(e.mean()) if len(e) else float("inf")
+        t = paired_t(errors[0], e) if len(e) and len(e) == len(errors[0]) else 0.0
+        scores.append((layout_name(cfg), mean, 100.0 * float((e <= 10.0).mean()) if len(e) else 0.0, t))
     best = _same_on_every_rank(min(range(len(sets)), key=lambda i: (scores[i][1], i)))
     return LayoutChoice(sets[best][0], "held-out error", tuple(scores), len(held)), results[best]
 
