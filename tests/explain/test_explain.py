@@ -1,4 +1,4 @@
-"""The picture of the model's mind: the scores drawn, the marked chosen view is the argmax, the
+"""The picture of the model's mind: the scores drawn, the marked chosen view is the predictor's (the argmax refined), the
 CLI and its refusals, and the Rerun recording."""
 
 from __future__ import annotations
@@ -37,19 +37,19 @@ def _line(fig, label):
     return np.column_stack([line.get_xdata(), line.get_ydata()])
 
 
-def test_marked_chosen_view_is_the_predictors_argmax(model_dir, records) -> None:
+def test_marked_chosen_view_is_the_predictors_refined_argmax(model_dir, records) -> None:
     predictor = ViewpointPredictor.load(model_dir, precision="fp32", search="full")
     for seq in records:
         e = explain(predictor, seq, alternatives=3)
         scores = predictor.scores(ManipulationState.of(seq))
         assert e.chosen == int(np.argmax(scores)) and np.allclose(e.scores, scores)
         best = predictor.predict(ManipulationState.of(seq))[0]
-        assert e.chosen_view.degrees == pytest.approx(best.view.degrees, abs=1e-9)
+        assert e.chosen_view.degrees == pytest.approx(best.view.degrees, abs=1e-9)  # the refined view
         assert e.chosen not in e.alternatives and len(e.alternatives) <= 3
         assert all(e.scores[a] <= e.scores[e.chosen] for a in e.alternatives)
         fig = explanation_figure(e)
         chosen = _line(fig, "chosen")
-        want = equal_area(np.array([e.theta[e.chosen]]), np.array([e.phi[e.chosen]]))
+        want = equal_area(np.array([e.view[0]]), np.array([e.view[1]]))
         np.testing.assert_allclose(chosen, want, atol=1e-12)
         np.testing.assert_allclose(_line(fig, "final"), equal_area(e.path[-1:, 0], e.path[-1:, 1]), atol=1e-12)
         np.testing.assert_allclose(_line(fig, "current"), equal_area(e.path[:1, 0], e.path[:1, 1]), atol=1e-12)

@@ -5,7 +5,7 @@ The sphere around the target seen from straight above in Lambert's equal-area pr
 constant theta are circles, phi is the angle from +x towards +y). The feasible candidates'
 scores are the heat map (from 0 to the state's best score); marked on it: the current view (a
 white circle), the camera's flown path (a dotted line), the operator's final view (a black
-cross), the chosen view (a red star, the argmax) and the alternatives (numbered diamonds).
+cross), the chosen view (a red star, the argmax refined off the grid) and the alternatives (numbered diamonds).
 """
 
 from __future__ import annotations
@@ -71,7 +71,7 @@ def explanation_figure(expl: Explanation) -> Any:
         for k, (x, y) in enumerate(alt, start=2):
             ax.annotate(str(k), (x, y), xytext=(6, 4), textcoords="offset points", fontsize=8, color="k",
                         bbox={"boxstyle": "round,pad=0.15", "fc": "w", "ec": "none", "alpha": 0.8})  # fmt: skip
-    ch = xy[expl.chosen]
+    ch = _xy(*expl.view)[0]
     ax.plot(*ch, "*", ms=17, mfc="red", mec="w", label="chosen", zorder=6)
     ax.set_aspect("equal")
     ax.set_xlim(lo[0], hi[0])

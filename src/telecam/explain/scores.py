@@ -3,7 +3,7 @@
 :func:`explain` scores every candidate of a record's state through the public predictor
 (:class:`telecam.model.api.Predictor` with the full scan, :class:`~telecam.model.predictor.ViewpointPredictor`),
 and names the views a picture marks: the current view (the trajectory's first row), the chosen
-view (the argmax), the operator's final view (its last row) and the distinct alternatives the
+view (the argmax, refined off the grid as ``predict`` refines it), the operator's final view (its last row) and the distinct alternatives the
 station offers (:func:`telecam.camera.alternatives.distinct_views`).
 """
 
@@ -21,6 +21,7 @@ from telecam.errors import ConfigError
 from telecam.geometry.distance import angle_between
 from telecam.geometry.spherical import Viewpoint, directions_to_spherical, unit
 from telecam.model.api import ScoredView
+from telecam.model.network import ViewpointScorer
 from telecam.model.predictor import ViewpointPredictor
 
 __all__ = ["Explanation", "equal_area", "explain"]
@@ -44,7 +45,9 @@ class Explanation:
     """One request's scores. ``theta``, ``phi`` ``(N,)`` radians and ``scores`` ``(N,)`` in
     ``[0, 1]`` of the feasible candidates; ``chosen`` the argmax's index, ``alternatives`` the
     indices of the distinct views after it (best first); ``path`` the camera's flown viewpoints
-    ``(K + 1, 2)`` rows ``(theta, phi)`` radians, row 0 the current view, the last the final view."""
+    ``(K + 1, 2)`` rows ``(theta, phi)`` radians, row 0 the current view, the last the final view;
+    ``view`` ``(theta, phi)`` radians the view the predictor returns: the argmax refined off the
+    grid (:meth:`ViewpointPredictor.refine <telecam.model.predictor.ViewpointPredictor.refine>`)."""
 
     record_id: str
     task: str
@@ -54,6 +57,7 @@ class Explanation:
     chosen: int
     alternatives: tuple[int, ...]
     path: NDArray[np.float64]
+    view: tuple[float, float]
 
     def __post_init__(self) -> None:
         n = len(self.scores)
@@ -76,7 +80,8 @@ class Explanation:
 
     @property
     def chosen_view(self) -> Viewpoint:
-        return Viewpoint(float(self.theta[self.chosen]), float(self.phi[self.chosen]), 1.0)
+        """The view the predictor returns (``view``)."""
+        return Viewpoint(self.view[0], self.view[1], 1.0)
 
     @property
     def error_deg(self) -> float:
@@ -111,4 +116,7 @@ def explain(
     alts = tuple(where[id(v)] for v in kept if where[id(v)] != chosen)[:alternatives]
     t, p, _ = directions_to_spherical(unit(seq.camera_offsets))
     path = np.stack([t, p], axis=1)
-    return Explanation(seq.id, seq.task, cands.theta.copy(), cands.phi.copy(), scores, chosen, alts, path)
+    view = (float(cands.theta[chosen]), float(cands.phi[chosen]))
+    if isinstance(predictor.network, ViewpointScorer):
+        view = predictor.refine(np.arange(len(scores)), scores, chosen)[:2]
+    return Explanation(seq.id, seq.task, cands.theta.copy(), cands.phi.copy(), scores, chosen, alts, path, view)

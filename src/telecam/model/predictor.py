@@ -171,6 +171,18 @@ class ViewpointPredictor:
         order = np.argsort(-z, kind="stable")[:k]
         return order, z[order], len(z), (np.arange(len(z)), z)
 
+    def refine(self, idx: NDArray[np.intp], probability: NDArray[np.floating], best: int) -> tuple[float, float, NDArray[np.float64]]:
+        """The view :meth:`predict` returns for the best candidate ``best``: the mean shift
+        (:func:`~telecam.model.search.mean_shift`) of the scored candidates ``idx`` ``(M,)`` with
+        their ``probability`` ``(M,)`` about it, into the feasible region. Returns ``theta``, ``phi``
+        (radians) and the unit direction ``(3,)``."""
+        x = mean_shift(self._dirs[idx], probability, self._dirs[best])[0]
+        t, p, _ = directions_to_spherical(x)
+        if not self.config.region.contains(t, p):
+            t, p = self.config.region.clamp(t, p)
+            x = self.config.region.project(x)
+        return float(t), float(p), x
+
     def predict(self, state: ManipulationState, top_k: int = 1) -> list[ScoredView]:
         """The ``top_k`` best feasible views, best first. With the ``coarse`` search, the best
         is the full scan's (docs/model.md) and the rest are the best of what it scored: the
@@ -185,12 +197,7 @@ class ViewpointPredictor:
         positions = state.target.position + r * self._dirs[best]  # (k, 3), one pass for all k
         theta, phi = self.candidates.theta[best].tolist(), self.candidates.phi[best].tolist()
         if self._scorer:
-            x = mean_shift(self._dirs[idx], self._probability(zs), self._dirs[best[:1]])[0]
-            t0, p0, _ = directions_to_spherical(x)
-            if not self.config.region.contains(t0, p0):
-                t0, p0 = self.config.region.clamp(t0, p0)
-                x = self.config.region.project(x)
-            theta[0], phi[0] = float(t0), float(p0)
+            theta[0], phi[0], x = self.refine(idx, self._probability(zs), int(best[0]))
             positions[0] = state.target.position + r * x
         return [
             ScoredView(Viewpoint(t, f, r), positions[j], s)
