@@ -1,5 +1,5 @@
-"""The picture of the model's mind: the scores drawn, the marked chosen view is the predictor's (the argmax refined), the
-CLI and its refusals, and the Rerun recording."""
+"""The picture of the model's mind: the scores drawn, the marked chosen view is the predictor's
+(the argmax refined), the CLI and its refusals, and the Rerun recording."""
 
 from __future__ import annotations
 

@@ -3,8 +3,8 @@
 :func:`explain` scores every candidate of a record's state through the public predictor
 (:class:`telecam.model.api.Predictor` with the full scan, :class:`~telecam.model.predictor.ViewpointPredictor`),
 and names the views a picture marks: the current view (the trajectory's first row), the chosen
-view (the argmax, refined off the grid as ``predict`` refines it), the operator's final view (its last row) and the distinct alternatives the
-station offers (:func:`telecam.camera.alternatives.distinct_views`).
+view (the argmax, refined off the grid as ``predict`` refines it), the operator's final view
+(its last row) and the distinct alternatives the station offers (:func:`telecam.camera.alternatives.distinct_views`).
 """
 
 from __future__ import annotations

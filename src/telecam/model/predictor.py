@@ -171,7 +171,9 @@ class ViewpointPredictor:
         order = np.argsort(-z, kind="stable")[:k]
         return order, z[order], len(z), (np.arange(len(z)), z)
 
-    def refine(self, idx: NDArray[np.intp], probability: NDArray[np.floating], best: int) -> tuple[float, float, NDArray[np.float64]]:
+    def refine(
+        self, idx: NDArray[np.intp], probability: NDArray[np.floating], best: int
+    ) -> tuple[float, float, NDArray[np.float64]]:
         """The view :meth:`predict` returns for the best candidate ``best``: the mean shift
         (:func:`~telecam.model.search.mean_shift`) of the scored candidates ``idx`` ``(M,)`` with
         their ``probability`` ``(M,)`` about it, into the feasible region. Returns ``theta``, ``phi``

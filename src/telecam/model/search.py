@@ -40,9 +40,9 @@ REFINE_STEPS = 2
 
 
 def mean_shift(
-    directions: NDArray[np.float64],
-    probability: NDArray[np.float64],
-    start: NDArray[np.float64],
+    directions: NDArray[np.floating],
+    probability: NDArray[np.floating],
+    start: NDArray[np.floating],
     radius_deg: float = REFINE_DEG,
     steps: int = REFINE_STEPS,
 ) -> NDArray[np.float64]:
