@@ -117,7 +117,8 @@ def test_a_predictors_best_view_is_the_refined_one(make_sequence) -> None:
     pred = ViewpointPredictor(build_network(cfg), cfg, precision="fp32", search="full")
     state = ManipulationState.of(make_sequence())
     z = pred.logits(state)
-    want = cfg.region.project(mean_shift(DIRS, 1.0 / (1.0 + np.exp(-z[None])), DIRS[[int(np.argmax(z))]]))[0]
+    sigmoid = 0.5 * (1.0 + np.tanh(0.5 * z.astype(np.float64)))
+    want = cfg.region.project(mean_shift(DIRS, sigmoid[None], DIRS[[int(np.argmax(z))]]))[0]
     view = pred.predict(state, 3)
     got = (view[0].position - state.target.position) / cfg.region.radius
     assert got == pytest.approx(want, abs=1e-9) and bool(cfg.region.contains(view[0].view.theta, view[0].view.phi))

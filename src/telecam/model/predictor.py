@@ -139,7 +139,8 @@ class ViewpointPredictor:
 
     def _probability(self, z: np.ndarray) -> np.ndarray:
         """Scores in ``[0, 1]`` from :meth:`logits`: the sigmoid, or for regression ``(1 + cos) / 2``."""
-        return 0.5 * (1.0 + z) if not self._scorer else 1.0 / (1.0 + np.exp(-z))
+        z = np.asarray(z, dtype=np.float64)
+        return 0.5 * (1.0 + z) if not self._scorer else 0.5 * (1.0 + np.tanh(0.5 * z))  # the sigmoid, no overflow
 
     def scores(self, state: ManipulationState) -> np.ndarray:
         """Scores in ``[0, 1]`` of every feasible candidate ``(N,)`` (see :meth:`logits`)."""
