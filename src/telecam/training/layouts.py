@@ -107,11 +107,12 @@ class LayoutChoice:
         }
 
     def summary(self) -> str:
-        """One line for a person: ``layout world (held-out 13.9 deg, 72.0 % within 10, t 6.1;
-        default 37.9 deg, 4.2 % within 10; 48 sequences)``."""
+        """One line for a person: ``layout world (held-out 13.9 deg, 72.0 % within 10, t 6.1 against
+        default; default 37.9 deg, 4.2 % within 10; 48 sequences)``."""
         if self.how != "held-out error":
             return f"layout {self.name} ({self.how})"
-        parts = {n: f"{m:.1f} deg, {w:.1f} % within 10" + (f", t {t:.1f}" if i else "")
+        first = self.scores[0][0]
+        parts = {n: f"{m:.1f} deg, {w:.1f} % within 10" + (f", t {t:.1f} against {first}" if i else "")
                  for i, (n, m, w, t) in enumerate(self.scores)}  # fmt: skip
         others = "; ".join(f"{n} {p}" for n, p in parts.items() if n != self.name)
         return f"layout {self.name} (held-out {parts[self.name]}; {others}; {self.held_out} sequences)"
