@@ -118,6 +118,9 @@ def _measure(page: Any, s: BenchSettings) -> dict[str, Any]:
     drawn, shown = [], []
     for i in range(s.presses):
         page.wait_for_function("window.telecam.pending() === 0", timeout=5_000)
+        # the last frame's shown delay is pushed from an animation frame after it is drawn: let it
+        # land before clearing, or it counts for this press with no drawn delay beside it
+        page.evaluate("new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
         page.evaluate("window.telecam.delays.length = 0; window.telecam.shownDelays.length = 0")
         key = "KeyD" if i % 2 == 0 else "KeyA"
         page.keyboard.down(key)
