@@ -140,14 +140,20 @@ class ShownFrames(LatestFrame):
         return super().put(data)
 
 
+MIN_TICK_GAP_S = 0.003
+"""The least wall time between two frames of :func:`record_attempts`: a frame's stamp is in whole
+milliseconds, and the recorder keeps only the later of two frames stamped in the same one (which
+the station's pacer, at least half a period apart, never makes; a test ticking flat out would)."""
+
+
 def record_attempts(
     folder: Path, attempts: int = 2, *, budget_mb: float = 100.0, ticks: int | Sequence[int] = 12, **config: Any
 ) -> tuple[list[ControlSequence], list[list[tuple[Any, bytes]]], VideoStore, list[str]]:
     """Run a session with a video recorder through ``attempts`` pick attempts (a few idle ticks, a
-    view request, ``ticks`` ticks of flight (or ``ticks[i]`` for attempt ``i``), the final action, a new
-    trial), ticked by its runner as
-    the station ticks it. Returns the records, the frames the page was sent during each attempt,
-    the store (flushed; files under ``folder/s.db.videos``) and the notices the store gave."""
+    view request, ``ticks`` ticks of flight (or ``ticks[i]`` for attempt ``i``), the final action, a
+    new trial), ticked by its runner as the station ticks it. Returns the records, the frames the
+    page was sent during each attempt, the store (flushed; files under ``folder/s.db.videos``) and
+    the notices the store gave."""
     notices: list[str] = []
     store = VideoStore(videos_folder(folder / "s.db"), budget_bytes=int(budget_mb * 2**20), fps=30.0,
                        notify=notices.append)  # fmt: skip
@@ -156,6 +162,13 @@ def record_attempts(
     h.session = Session("S" * 22, h.config, h.serving, record=h.records.append, post=h.post, video=store.recorder())
     runner = SessionRunner(h.session, fps=30.0, quality=80, frames=frames, outbox=Outbox())
     black = b""
+    last = [float("-inf")]
+
+    def tick() -> None:  # one frame, at least MIN_TICK_GAP_S after the previous one
+        time.sleep(max(0.0, MIN_TICK_GAP_S - (time.monotonic() - last[0])))
+        runner.tick(1 / 30, black)
+        last[0] = time.monotonic()
+
     per_attempt: list[list[tuple[Any, bytes]]] = []
     seq = 0
     with h:
@@ -168,11 +181,11 @@ def record_attempts(
                 if message is not None:
                     h.session.submit(message)
                 before = len(h.records)
-                runner.tick(1 / 30, black)
+                tick()
                 if len(h.records) > before:
                     per_attempt.append(frames.shown[start:-1])
             seq += 1
             h.session.submit(Reset(seq))
-            runner.tick(1 / 30, black)
+            tick()
     store.flush()
     return h.records, per_attempt, store, notices
