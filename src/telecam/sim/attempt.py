@@ -21,13 +21,12 @@ from numpy.typing import ArrayLike, NDArray
 from telecam.data.record import SOURCES, ControlSequence
 from telecam.data.state import ManipulationState, record_attempt
 from telecam.errors import CommandError, ConfigError
+from telecam.sim.constants import SAME_TIME_S
 from telecam.sim.grasp import GraspOutcome, GraspWatch
 
 __all__ = ["AttemptRecorder", "FinishedAttempt", "GraspEvent", "PickInHand", "Source"]
 
 Source = Literal["auto", "manual"]
-SAME_TIME_S = 1e-9
-"""Camera placements closer in time than this replace the previous row."""
 INSTANT_S = 1e-3
 """An instant camera jump right at the request is recorded this many seconds after it."""
 

@@ -104,6 +104,10 @@ PICK_LIFT_M: Final = 0.02
 the fingers closed, for ``PICK_HOLD_S`` (:mod:`telecam.sim.grasp`)."""
 PICK_HOLD_S: Final = 0.3
 """How long, seconds, the cube must stay in the closed fingers and lifted by ``PICK_LIFT_M`` for a pick to succeed."""
+SAME_TIME_S: Final = 1e-9
+"""Two simulated times closer than this, seconds, are the same moment (the clock is a sum of 2 ms
+steps): camera placements that close replace the previous row (:mod:`telecam.sim.attempt`), and a
+hold that long short of ``PICK_HOLD_S`` is the whole hold (:mod:`telecam.sim.grasp`)."""
 
 # -- gripper workspace (the tool centre point's reachable box) -----------------------------------------
 WORKSPACE_LOW: Final = (-0.35, -0.45, TABLE_TOP_Z + FINGER_TIP_BELOW_TCP + 0.002)

@@ -22,16 +22,13 @@ from __future__ import annotations
 from typing import Literal
 
 from telecam.errors import ConfigError
-from telecam.sim.constants import PICK_HOLD_S, PICK_LIFT_M
+from telecam.sim.constants import PICK_HOLD_S, PICK_LIFT_M, SAME_TIME_S
 
 __all__ = ["GRASP_OUTCOMES", "GraspOutcome", "GraspWatch"]
 
 GraspOutcome = Literal["held", "missed", "dropped", "released"]
 GRASP_OUTCOMES: tuple[GraspOutcome, ...] = ("held", "missed", "dropped", "released")
 """What a pick came to (see the module docstring); a pick succeeds only when ``"held"``."""
-
-SAME_TIME_S = 1e-9
-"""Slack, seconds, on the hold's duration (the clock is a sum of 2 ms steps)."""
 
 
 class GraspWatch:
