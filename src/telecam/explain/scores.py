@@ -21,7 +21,6 @@ from telecam.errors import ConfigError
 from telecam.geometry.distance import angle_between
 from telecam.geometry.spherical import Viewpoint, directions_to_spherical, unit
 from telecam.model.api import ScoredView
-from telecam.model.network import ViewpointScorer
 from telecam.model.predictor import ViewpointPredictor
 
 __all__ = ["Explanation", "equal_area", "explain"]
@@ -116,7 +115,5 @@ def explain(
     alts = tuple(where[id(v)] for v in kept if where[id(v)] != chosen)[:alternatives]
     t, p, _ = directions_to_spherical(unit(seq.camera_offsets))
     path = np.stack([t, p], axis=1)
-    view = (float(cands.theta[chosen]), float(cands.phi[chosen]))
-    if isinstance(predictor.network, ViewpointScorer):
-        view = predictor.refine(np.arange(len(scores)), scores, chosen)[:2]
+    view = predictor.refine(np.arange(len(scores)), scores, chosen)[:2]
     return Explanation(seq.id, seq.task, cands.theta.copy(), cands.phi.copy(), scores, chosen, alts, path, view)

@@ -178,7 +178,10 @@ class ViewpointPredictor:
         """The view :meth:`predict` returns for the best candidate ``best``: the mean shift
         (:func:`~telecam.model.search.mean_shift`) of the scored candidates ``idx`` ``(M,)`` with
         their ``probability`` ``(M,)`` about it, into the feasible region. Returns ``theta``, ``phi``
-        (radians) and the unit direction ``(3,)``."""
+        (radians) and the unit direction ``(3,)``. For the regression baseline (no scores to shift
+        over) the candidate itself."""
+        if not self._scorer:
+            return float(self.candidates.theta[best]), float(self.candidates.phi[best]), self._dirs[best]
         x = mean_shift(self._dirs[idx], probability, self._dirs[best])[0]
         t, p, _ = directions_to_spherical(x)
         if not self.config.region.contains(t, p):
@@ -199,9 +202,8 @@ class ViewpointPredictor:
         r = self.config.region.radius
         positions = state.target.position + r * self._dirs[best]  # (k, 3), one pass for all k
         theta, phi = self.candidates.theta[best].tolist(), self.candidates.phi[best].tolist()
-        if self._scorer:
-            theta[0], phi[0], x = self.refine(idx, self._probability(zs), int(best[0]))
-            positions[0] = state.target.position + r * x
+        theta[0], phi[0], x = self.refine(idx, self._probability(zs), int(best[0]))
+        positions[0] = state.target.position + r * x
         return [
             ScoredView(Viewpoint(t, f, r), positions[j], s)
             for j, (t, f, s) in enumerate(zip(theta, phi, p.tolist(), strict=True))
