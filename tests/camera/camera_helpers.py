@@ -10,6 +10,7 @@ import numpy as np
 from telecam.camera import CameraContext, CameraController, CameraTick
 from telecam.data import Gripper, ManipulationState, Target
 from telecam.geometry import Viewpoint
+from telecam.geometry.reach import ViewReach
 from telecam.model.api import ScoredView
 
 TARGET = np.array([0.1, -0.05, 0.025])
@@ -32,9 +33,12 @@ class FixedPredictor:
     views: Sequence[tuple[Viewpoint, float]]
     calls: list[int] = field(default_factory=list)
 
-    def predict(self, state: ManipulationState, top_k: int = 1) -> list[ScoredView]:
+    def predict(self, state: ManipulationState, top_k: int = 1, reach: ViewReach | None = None) -> list[ScoredView]:
         self.calls.append(top_k)
-        scored = [ScoredView(v, v.position(state.target.position), s) for v, s in self.views]
+        target = state.target.position
+        scored = [
+            ScoredView(v, v.position(target), s) for v, s in self.views if reach is None or reach.reachable(v, target)
+        ]
         return sorted(scored, key=lambda s: -s.score)[:top_k]
 
 

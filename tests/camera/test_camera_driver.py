@@ -81,3 +81,30 @@ def test_a_masked_flight_blacks_the_frame_until_it_arrives(wp) -> None:
             break
         driver.step(wp, DT)
     assert not driver.masked
+
+
+def test_on_the_arms_the_driver_hands_the_camera_arms_reach_to_the_model(make_sequence) -> None:
+    """On ``rig="ur"`` the auto mode's model is asked with the arm's reach, and every view of the
+    flight it plans is one the camera arm can take; the floating rig has no reach."""
+    import torch
+
+    from telecam.model.config import ModelConfig
+    from telecam.model.network import build_network
+    from telecam.model.predictor import ViewpointPredictor
+
+    cfg = ModelConfig(hidden=(32, 32, 32))
+    torch.manual_seed(0)
+    predictor = ViewpointPredictor(build_network(cfg), cfg, precision="fp32")
+    with Workplace("top-place", width=64, height=36) as floating:
+        assert floating.reach is None
+    with Workplace("top-place", width=64, height=36, rig="ur") as wp:
+        reach, cam = wp.reach, make_controller("auto", predictor=predictor)
+        assert reach is not None
+        driver = CameraDriver(cam)
+        tick = driver.step(wp, DT, request=True)
+        assert tick.event == "planned" and cam.path is not None
+        target = wp.target().position
+        assert all(reach.reachable(v, target) for v in cam.path.waypoints(np.radians(2.0)))
+        for _ in range(15):
+            driver.step(wp, DT)
+        assert float(angle_between(wp.camera_view.direction, cam.path.goal.direction)) < np.radians(1.0)

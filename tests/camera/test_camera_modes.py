@@ -18,6 +18,7 @@ from telecam.camera import (
 from telecam.data import ManipulationState
 from telecam.errors import CommandError, ConfigError, UnknownChoiceError
 from telecam.geometry import DEFAULT_REGION, Viewpoint, angle_between
+from telecam.geometry.reach import ViewReach
 from telecam.model.api import ScoredView
 from tests.camera.camera_helpers import DT, GRIPPER, TARGET, FixedPredictor, Inputs, drive, make_state
 
@@ -145,7 +146,7 @@ def test_a_new_request_midway_replans_without_a_velocity_jump(start_view: Viewpo
     views = iter([Viewpoint.from_degrees(40, 80), Viewpoint.from_degrees(75, -40)])
 
     class Changing:
-        def predict(self, state: ManipulationState, top_k: int = 1) -> list[ScoredView]:
+        def predict(self, state: ManipulationState, top_k: int = 1, reach: ViewReach | None = None) -> list[ScoredView]:
             v = next(views)
             return [ScoredView(v, v.position(TARGET), 1.0)]
 

@@ -24,7 +24,7 @@ from telecam.sim.arms.handles import ArmHandles
 from telecam.sim.arms.ik import DualArmIK
 from telecam.sim.arms.layout import CAMERA_ARM, CONTROL_DT, GRIPPER_ARM
 from telecam.sim.arms.model import ArmsModel, camera_pose, tcp_pose
-from telecam.sim.arms.reach import ReachableViews, feasible_solutions, start_postures
+from telecam.sim.arms.reach import ArmReach, ReachableViews, any_feasible, feasible_solutions, start_postures
 from telecam.sim.arms.rig import URRig
 from telecam.sim.arms.ur import UR10E, UR16E, flange_pose, inverse_kinematics
 from telecam.sim.env import PickPlaceEnv
@@ -213,6 +213,17 @@ def test_candidate_masks_and_the_single_view_test(homes: tuple[np.ndarray, np.nd
     path = [Viewpoint.from_degrees(80.0, phi, 0.7) for phi in (20.0, 90.0, 135.0, 180.0)]
     k = views.reachable_prefix(path, centre)
     assert 1 <= k < len(path) and all(views.reachable(v, centre) for v in path[:k])
+    live = ArmReach(lambda: homes[0])  # the live reach answers as the cached one, the gripper arm at home
+    sample = [
+        Viewpoint(float(t), float(p), 0.6) for t, p in zip(candidates.theta[::9], candidates.phi[::9], strict=True)
+    ]
+    far = [Viewpoint.from_degrees(80.0, phi, 0.7) for phi in (90.0, 135.0, 180.0)]
+    assert [live.reachable(v, centre) for v in sample + far] == [views.reachable(v, centre) for v in sample + far]
+    model = ArmsModel()
+    model.set(gripper=homes[0])
+    for v in sample[:5] + far:
+        pose = camera_pose(v, centre)
+        assert any_feasible(model, "camera", pose) == (len(feasible_solutions(model, "camera", pose)) > 0)
 
 
 @pytest.mark.parametrize("task", TASKS)

@@ -10,17 +10,15 @@ import pytest
 from telecam.errors import ConfigError
 from telecam.geometry.spherical import Viewpoint
 from telecam.sim import Workplace
-from telecam.sim.occlusion import body_geoms, visible_fraction
+from telecam.sim.occlusion import visible_fraction
 from telecam.sim.render import FrameRenderer
 from telecam.sim.scripted import go_to
 
 
 def _fraction(wp: Workplace) -> float:
-    renderer = FrameRenderer(wp.rig.model)
-    try:
-        return visible_fraction(renderer, wp.rig.data, wp._mjv_camera, body_geoms(wp.rig.model, wp.rig.red))
-    finally:
-        renderer.close()
+    """The red cube's visible share (the workplace's target while picking)."""
+    assert wp.phase == "pick"
+    return wp.visible_fraction()
 
 
 def test_segmentation_names_the_geoms_in_view(make_workplace: Callable[..., Workplace]) -> None:
@@ -71,3 +69,17 @@ def test_out_of_frame_is_zero_and_bad_ids_are_refused(make_workplace: Callable[.
             visible_fraction(renderer, wp.rig.data, wp._mjv_camera, [10_000])
     finally:
         renderer.close()
+
+
+@pytest.mark.parametrize("rig", ["floating", "ur"])
+def test_every_attempt_logs_how_much_of_its_target_the_camera_saw(
+    rig: str, make_workplace: Callable[..., Workplace]
+) -> None:
+    from telecam.sim.scripted import pick_and_place
+
+    wp = make_workplace("top-place", rig=rig)
+    pick_and_place(wp)
+    records = [wp.record_attempt(a, f"a{i}") for i, a in enumerate(wp.attempts)]
+    assert [r.meta["sim_task"] for r in records] == ["top-place", "top-place"]
+    for a, r in zip(wp.attempts, records, strict=True):
+        assert a.visible is not None and 0.3 < a.visible <= 1.0 and r.meta["visible"] == round(a.visible, 6)

@@ -13,6 +13,7 @@ from telecam.data.record import ControlSequence
 from telecam.data.state import ManipulationState
 from telecam.data.video import videos_folder
 from telecam.geometry import Viewpoint
+from telecam.geometry.reach import ViewReach
 from telecam.lifecycle.serving import ServingModel
 from telecam.model.api import ScoredView
 from telecam.station.config import StationConfig
@@ -33,7 +34,7 @@ class FixedPredictor:
         self.views = views
         self.calls = 0
 
-    def predict(self, state: ManipulationState, top_k: int = 1) -> list[ScoredView]:
+    def predict(self, state: ManipulationState, top_k: int = 1, reach: ViewReach | None = None) -> list[ScoredView]:
         self.calls += 1
         out = [ScoredView(v, v.position(state.target.position), s) for v, s in self.views]
         return sorted(out, key=lambda v: -v.score)[:top_k]

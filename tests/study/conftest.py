@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from telecam.data.state import ManipulationState
+from telecam.geometry.reach import ViewReach
 from telecam.geometry.spherical import Viewpoint
 from telecam.model.api import ScoredView
 
@@ -17,7 +18,7 @@ class FixedPredictor:
         self.view = Viewpoint.from_degrees(theta_deg, phi_deg)
         self.calls = 0
 
-    def predict(self, state: ManipulationState, top_k: int = 1) -> list[ScoredView]:
+    def predict(self, state: ManipulationState, top_k: int = 1, reach: ViewReach | None = None) -> list[ScoredView]:
         self.calls += 1
         return [ScoredView(self.view, self.view.position(state.target.position), 0.9)]
 

@@ -14,12 +14,16 @@ does when there is none, or when the input is held for ``takeover_s``).
 
 from __future__ import annotations
 
+import numpy as np
+from numpy.typing import NDArray
+
 from telecam.camera.alternatives import distinct_views, view_in_direction
 from telecam.camera.context import CameraContext, CameraTick
 from telecam.camera.modes import FlightController, manual_step
 from telecam.camera.planner import PathPlanner
 from telecam.camera.settings import ModeConfig
 from telecam.errors import CommandError, ConfigError
+from telecam.geometry.reach import ViewReach
 from telecam.geometry.spherical import Viewpoint, rad
 from telecam.model.api import Predictor, ScoredView
 
@@ -46,6 +50,7 @@ class AutoCamera(FlightController):
         self._ranked: list[ScoredView] = []
         self._index = 0
         self._pending: str | None = None
+        self._reach: tuple[ViewReach, NDArray[np.float64]] | tuple[()] = ()
 
     @property
     def alternatives(self) -> list[ScoredView]:
@@ -63,7 +68,7 @@ class AutoCamera(FlightController):
 
     def reset(self) -> None:
         super().reset()
-        self._candidates, self._ranked, self._index, self._pending = [], [], 0, None
+        self._candidates, self._ranked, self._index, self._pending, self._reach = [], [], 0, None, ()
 
     def next_alternative(self) -> Viewpoint | None:
         """Fly to the next of the alternatives (cycling), from where the camera is after the last
@@ -72,12 +77,16 @@ class AutoCamera(FlightController):
             return None
         self._index = (self._index + 1) % len(self._ranked)
         self._pending = "alternative"
-        return self.fly_to(self._last_view, self._ranked[self._index].view, self._last_end)
+        return self.fly_to(self._last_view, self._ranked[self._index].view, self._last_end, *self._reach)
 
-    def _request(self, ctx: CameraContext) -> None:
+    def _request(self, ctx: CameraContext) -> bool:
+        """Ask the model and fly to its best view; ``False`` when a robot's camera can reach none."""
         if ctx.state is None:
             raise CommandError(f"{self.name} camera: a view request needs ctx.state (the ManipulationState)")
-        views = list(self.predictor.predict(ctx.state, top_k=self.config.top_k))
+        self._reach = (ctx.reach, ctx.target) if ctx.reach is not None else ()
+        views = list(self.predictor.predict(ctx.state, top_k=self.config.top_k, reach=ctx.reach))
+        if not views and ctx.reach is not None:
+            return False
         if not views:
             raise ConfigError(f"{self.name} camera: the predictor returned no view")
         self._candidates = views
@@ -86,7 +95,8 @@ class AutoCamera(FlightController):
         else:
             self._ranked = [max(views, key=lambda v: v.score)]
         self._index = 0
-        self.fly_to(ctx.view, self._ranked[0].view, ctx.time)
+        self.fly_to(ctx.view, self._ranked[0].view, ctx.time, *self._reach)
+        return True
 
     def _requested(self, ctx: CameraContext) -> str | None:
         """Handle a request in this tick; the event it gives."""
@@ -95,8 +105,7 @@ class AutoCamera(FlightController):
             return event
         if not ctx.gripper_stationary:
             return "ignored"
-        self._request(ctx)
-        return "planned"
+        return "planned" if self._request(ctx) else "unreachable"
 
     def _step(self, ctx: CameraContext, dt: float) -> CameraTick:
         return self._flight_tick(ctx, dt, self._requested(ctx))
@@ -147,6 +156,6 @@ class AssistCamera(AutoCamera):
         pick = view_in_direction(here, self._candidates, ctx.trackpad, cone=cone, min_step=step)
         if pick is None:
             return False
-        self.fly_to(here, pick.view, ctx.time)
+        self.fly_to(here, pick.view, ctx.time, *self._reach)
         self._index = next((i for i, r in enumerate(self._ranked) if r is pick), self._index)
         return True

@@ -17,6 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from telecam.data.state import ManipulationState
 from telecam.errors import CommandError, UnknownChoiceError
+from telecam.geometry.reach import ViewReach
 from telecam.geometry.spherical import Viewpoint
 
 __all__ = ["EVENTS", "TRACKPAD_DIRECTIONS", "CameraContext", "CameraTick", "Source", "trackpad_vector"]
@@ -96,7 +97,10 @@ class CameraContext:
     gripper is at rest (the model is only asked then). ``manual``: trackpad input, see
     :func:`trackpad_vector` (zero = none). ``request``: whether a view was requested this tick
     (the trigger pressed without the trackpad). ``state``: the manipulation state for the model,
-    needed by ``auto``/``assist`` on a request.
+    needed by ``auto``/``assist`` on a request. ``reach``: which views the camera can take beyond the
+    region's bounds (a robot's camera, :class:`~telecam.geometry.reach.ViewReach`; ``None``: every
+    view of the region, the ideal camera): flights end at the last view it can take, and the model
+    is asked for reachable views only.
     """
 
     time: float
@@ -107,6 +111,7 @@ class CameraContext:
     manual: FloatArray | str | None = None
     request: bool = False
     state: ManipulationState | None = None
+    reach: ViewReach | None = None
 
     def __post_init__(self) -> None:
         """Check and normalise a context built by hand (the boundary: tests, benchmarks, a robot's
@@ -127,6 +132,10 @@ class CameraContext:
             object.__setattr__(self, name, bool(getattr(self, name)))
         if self.state is not None and not isinstance(self.state, ManipulationState):
             raise CommandError(f"camera context: state must be a ManipulationState, got {type(self.state).__name__}")
+        if self.reach is not None and not isinstance(self.reach, ViewReach):
+            raise CommandError(
+                f"camera context: reach must offer reachable(view, target), got {type(self.reach).__name__}"
+            )
 
     @classmethod
     def trusted(
@@ -139,6 +148,7 @@ class CameraContext:
         manual: FloatArray | None,
         request: bool,
         state: ManipulationState | None,
+        reach: ViewReach | None = None,
     ) -> CameraContext:
         """A tick's context from inputs already checked where they entered (a workplace's own
         time, view and positions ``(3,)``; the trackpad ``(right, up)`` checked by the page's
@@ -146,7 +156,7 @@ class CameraContext:
         re-checking them; only the trackpad is scaled to length <= 1 (``None``: no input).
         """
         manual = _NO_INPUT if manual is None else _unit_clipped(manual)
-        return _unchecked(cls, time, view, target, gripper, gripper_stationary, manual, request, state)
+        return _unchecked(cls, time, view, target, gripper, gripper_stationary, manual, request, state, reach)
 
     @property
     def trackpad(self) -> FloatArray:
@@ -215,6 +225,7 @@ EVENTS = (
     "planned",  # a flight to a new view began
     "arrived",  # the camera reached the view it flew to
     "ignored",  # a request was ignored: the gripper is moving
+    "unreachable",  # a request found no view the robot's camera can reach (the camera stays)
     "interrupted",  # manual input stopped an automatic flight (assist)
     "retargeted",  # a manual nudge chose another candidate view (assist, shared autonomy)
     "alternative",  # the operator stepped to the next alternative view

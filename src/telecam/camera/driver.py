@@ -81,20 +81,22 @@ class CameraDriver:
         trackpad ``(right, up)`` or ``None``, ``request`` a view request now (the manipulation
         state taken at once), ``stationary`` whether the gripper is at rest.
         """
-        t0, view, target, c = wp.time, self.view(wp), wp.target().position, self.controller
+        t0, view, target, c, reach = wp.time, self.view(wp), wp.target().position, self.controller, wp.reach
         if gripper is not None or holding:
             if gripper is not None:
                 wp.move_gripper(gripper)
             else:
                 wp.wait(dt)
             moved = wp.gripper().position  # the gripper where it went
-            ctx = CameraContext.trusted(t0, view, target, moved, False, None, False, None)
+            ctx = CameraContext.trusted(t0, view, target, moved, False, None, False, None, reach)
             tick = c.update(ctx, dt)
             if tick.source is not None:  # at once: no camera time of its own
                 wp.set_camera(tick.view, look_at=tick.look_at if c.follows_gripper else None, source=tick.source)
         else:
             state = wp.request_view() if request else None
-            ctx = CameraContext.trusted(t0, view, target, wp.gripper().position, stationary, manual, request, state)
+            ctx = CameraContext.trusted(
+                t0, view, target, wp.gripper().position, stationary, manual, request, state, reach
+            )
             tick = c.update(ctx, dt)
             if tick.source is None:
                 wp.wait(dt)

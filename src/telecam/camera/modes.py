@@ -12,7 +12,7 @@ from abc import ABC, abstractmethod
 from typing import ClassVar
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from telecam.camera.context import CameraContext, CameraTick, Source
 from telecam.camera.log import CameraLog
@@ -20,11 +20,18 @@ from telecam.camera.path import CameraPath
 from telecam.camera.planner import PathPlanner
 from telecam.camera.settings import ModeConfig
 from telecam.errors import CommandError
+from telecam.geometry.reach import ViewReach, reachable_prefix
 from telecam.geometry.region import FeasibleRegion
-from telecam.geometry.spherical import Viewpoint
+from telecam.geometry.spherical import Viewpoint, rad
 
 __all__ = ["CameraController", "DynamicCamera", "FlightController", "ManualCamera", "RandomCamera", "manual_step"]
 
+REACH_STEP_DEG = 4.0
+"""Degrees of arc between the views of a flight tested against a robot's reach (about 1 ms each on
+the two-arm workplace, so a 60 deg flight costs 15 ms when it is planned)."""
+MAX_SHORTENINGS = 3
+"""How often a flight under way is planned again to end at its last reachable view (a re-plan
+from motion bends its route, so the shortened one is tested again); after that it stops where it is."""
 MIN_SIN_THETA = 1e-3
 """Floor of ``sin(theta)`` when turning a trackpad push into an azimuth rate near the pole."""
 ARRIVAL_EPS_S = 1e-9
@@ -175,6 +182,8 @@ class FlightController(CameraController):
         super().__init__(planner, config)
         self._path: CameraPath | None = None
         self._t0 = 0.0
+        self.shortened = False
+        """Whether the last flight planned was cut short at the last view the camera can reach."""
 
     @property
     def path(self) -> CameraPath | None:
@@ -193,14 +202,35 @@ class FlightController(CameraController):
         """Whether a flight is under way at time ``t``."""
         return self._path is not None and t - self._t0 < self._path.duration - ARRIVAL_EPS_S
 
-    def fly_to(self, current: Viewpoint, goal: Viewpoint, now: float) -> Viewpoint:
+    def fly_to(
+        self, current: Viewpoint, goal: Viewpoint, now: float, reach: ViewReach | None = None,
+        target: NDArray[np.float64] | None = None,
+    ) -> Viewpoint:  # fmt: skip
         """Start a flight to ``goal`` at ``now``, from the flight under way (keeping its velocity)
-        or from rest at ``current``; returns the goal as it will be reached."""
-        if self._path is not None and self.flying(now):
-            self._path = self.planner.replan(self._path, now - self._t0, goal)
-        else:
-            self._path = self.planner.plan(current, goal)
-        self._t0 = now
+        or from rest at ``current``; returns the goal as it will be reached.
+
+        With ``reach`` (a robot's camera, looking at ``target`` ``(3,)``): the flight is tested every
+        :data:`REACH_STEP_DEG` of its arc and, where the camera cannot take a view, planned again to
+        end at the last one it can (:attr:`shortened` says so; it stays where it is when not even
+        the first step is reachable)."""
+        self.shortened = False
+        for _ in range(MAX_SHORTENINGS + 1):
+            if self._path is not None and self.flying(now):
+                path = self.planner.replan(self._path, now - self._t0, goal)
+            else:
+                path = self.planner.plan(current, goal)
+            if reach is None or target is None:
+                break
+            views = path.waypoints(float(rad(REACH_STEP_DEG)))
+            k = reachable_prefix(reach, views, target)
+            if k == len(views):
+                break
+            self.shortened = True
+            if k == 0:
+                path = CameraPath.hold(path.state(0.0)[0], self.region)
+                break
+            goal = views[k - 1]
+        self._path, self._t0 = path, now
         return self._path.goal
 
     def stop(self) -> None:
@@ -234,7 +264,8 @@ class RandomCamera(FlightController):
         if ctx.request:
             if ctx.gripper_stationary:
                 theta, phi = self.region.sample(self.rng)
-                self.fly_to(ctx.view, Viewpoint(float(theta), float(phi), self.planner.config.radius), ctx.time)
+                goal = Viewpoint(float(theta), float(phi), self.planner.config.radius)
+                self.fly_to(ctx.view, goal, ctx.time, ctx.reach, ctx.target)
                 event = "planned"
             else:
                 event = "ignored"

@@ -18,7 +18,7 @@ from scipy.interpolate import CubicHermiteSpline
 
 from telecam.errors import ConfigError
 from telecam.geometry.region import DEFAULT_REGION, FeasibleRegion
-from telecam.geometry.spherical import Viewpoint
+from telecam.geometry.spherical import Viewpoint, spherical_to_directions
 
 __all__ = ["CameraPath", "angular_speed"]
 
@@ -112,6 +112,25 @@ class CameraPath:
         """The viewpoint at ``t`` seconds after the start."""
         pos, _ = self.state(float(t))
         return Viewpoint(float(pos[0]), float(pos[1]), float(pos[2]))
+
+    def waypoints(self, step: float) -> list[Viewpoint]:
+        """The views along the path every ``step`` radians of its arc (from the knots), after the
+        start, the goal last: what a robot's reach is tested on (:func:`~telecam.geometry.reach.reachable_prefix`).
+
+        >>> from telecam.camera.planner import PathPlanner
+        >>> path = PathPlanner().plan(Viewpoint.from_degrees(50, 0), Viewpoint.from_degrees(50, 30))
+        >>> [round(v.degrees[1]) for v in path.waypoints(np.radians(10))]  # a 23 deg arc of the great circle
+        [13, 26, 30]
+        """
+        if self.times.size < 2:
+            return [self.goal]
+        d = spherical_to_directions(self.points[:, 0], self.points[:, 1])
+        arc = np.concatenate([[0.0], np.cumsum(np.arccos(np.clip(np.sum(d[1:] * d[:-1], axis=1), -1.0, 1.0)))])
+        marks = np.arange(step, arc[-1], step)
+        idx = [*np.searchsorted(arc, marks).tolist(), self.times.size - 1]
+        out = [Viewpoint(*(float(x) for x in self.points[i])) for i in dict.fromkeys(idx)]
+        out[-1] = self.goal
+        return out
 
     def speed(self, t: ArrayLike) -> FloatArray:
         """Angular speed of the view direction (rad/s) at times ``t``."""

@@ -55,8 +55,9 @@ class PlannerConfig:
 
     ``max_speed_deg_s``: top angular speed of the view direction, deg/s. ``max_accel_deg_s2``:
     top angular acceleration along the path, deg/s^2. ``profile``: the time profile, one of
-    :data:`~telecam.camera.profiles.PROFILES`. ``radius``: the sphere radius flights end on,
-    metres (the paper's 0.6 m). ``max_radial_speed``: m/s, for moves between radii (the radial
+    :data:`~telecam.camera.profiles.PROFILES`. ``radius``: the sphere radius of the views the
+    modes choose without a model (random, dynamic), metres (the paper's 0.6 m); a flight ends at its
+    goal's radius, clamped into the region's band. ``max_radial_speed``: m/s, for moves between radii (the radial
     ramp takes as long as the angular one). ``region``: where the camera may be.
 
     The defaults fly a 60 deg move in 0.98 s, no longer than flying it by hand with the trackpad
@@ -130,9 +131,9 @@ class PathPlanner:
         return np.array([float(theta), float(phi), float(self.region.clamp_radius(view.r))])
 
     def goal_point(self, view: Viewpoint) -> FloatArray:
-        """``(theta, phi, r)`` of a goal view: its angles clamped into the region, at the planner's radius."""
-        theta, phi = self.region.clamp(view.theta, view.phi)
-        return np.array([float(theta), float(phi), self.config.radius])
+        """``(theta, phi, r)`` of a goal view: clamped into the region and its radius band (a robot's
+        camera may reach a direction only at another radius of the band than the usual one)."""
+        return self.start_point(view)
 
     # -- planning ------------------------------------------------------------------------------
     def plan(self, current: Viewpoint, goal: Viewpoint) -> CameraPath:

@@ -88,6 +88,11 @@ def _serve_on(config: StationConfig, robots: RobotConfig) -> int:
 
     if robots.robot == "sim":
         return serve(config)
+    from telecam.robots.bridge import RobotBridge
+
+    if config.rig != RobotBridge.rig:
+        raise ConfigError(f"station: --robot {robots.robot} drives the two arms; it needs --rig {RobotBridge.rig}, "
+                          f"got --rig {config.rig}")  # fmt: skip
     config = replace(config, max_sessions=1)
     bridge = open_bridge(robots, width=config.width, height=config.height, fps=config.fps)
     print(f"telecam station: on the robots (gripper arm {robots.gripper_ip}, camera arm {robots.camera_ip}, "

@@ -21,6 +21,7 @@ from pathlib import Path
 from telecam.checks import check_int
 from telecam.data.state import ManipulationState
 from telecam.errors import ConfigError
+from telecam.geometry.reach import ViewReach
 from telecam.model.api import Predictor, ScoredView
 
 __all__ = ["Loader", "ServingModel", "VersionedPredictor", "load_predictor"]
@@ -125,9 +126,9 @@ class VersionedPredictor:
         self.last: tuple[Predictor, ManipulationState] | None = None
         """The predictor that served the last prediction and the state it was asked about."""
 
-    def predict(self, state: ManipulationState, top_k: int = 1) -> list[ScoredView]:
+    def predict(self, state: ManipulationState, top_k: int = 1, reach: ViewReach | None = None) -> list[ScoredView]:
         predictor, version = self.serving.current()
-        views = predictor.predict(state, top_k)
+        views = predictor.predict(state, top_k, reach)
         self.last_version, self.last = version, (predictor, state)
         return views
 

@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from telecam.data.state import ManipulationState
+from telecam.geometry.reach import ViewReach
 from telecam.geometry.spherical import Viewpoint
 
 __all__ = ["Predictor", "ScoredView"]
@@ -26,6 +27,8 @@ class ScoredView:
 
 @runtime_checkable
 class Predictor(Protocol):
-    """Scores the feasible candidates for a state and returns the best ``top_k``, best first."""
+    """Scores the feasible candidates for a state and returns the best ``top_k``, best first;
+    with ``reach`` (a robot's camera, :class:`~telecam.geometry.reach.ViewReach`) only views it can
+    take (possibly fewer, or none)."""
 
-    def predict(self, state: ManipulationState, top_k: int = 1) -> list[ScoredView]: ...
+    def predict(self, state: ManipulationState, top_k: int = 1, reach: ViewReach | None = None) -> list[ScoredView]: ...

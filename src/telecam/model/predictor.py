@@ -14,6 +14,7 @@ from torch import nn
 from telecam.data.state import ManipulationState
 from telecam.errors import UnknownChoiceError
 from telecam.geometry.candidates import CandidateSet
+from telecam.geometry.reach import ViewReach, reachable_radius
 from telecam.geometry.spherical import Viewpoint, directions_to_spherical
 from telecam.model.api import ScoredView
 from telecam.model.checkpoint import load_checkpoint
@@ -25,7 +26,12 @@ from telecam.model.precision import resolve_device, resolve_precision
 from telecam.model.quantized import quantize_mlp
 from telecam.model.search import SEARCHES, CoarseToFine, mean_shift
 
-__all__ = ["SEARCHES", "ViewpointPredictor"]
+__all__ = ["MAX_REACH_TESTS", "SEARCHES", "ViewpointPredictor"]
+
+MAX_REACH_TESTS = 48
+"""How many ranked candidates :meth:`ViewpointPredictor.predict` tests against a camera's reach at
+most (about 1 ms each on the two-arm workplace): a request whose best 48 views are all out of reach
+gets none."""
 
 
 class ViewpointPredictor:
@@ -189,22 +195,62 @@ class ViewpointPredictor:
             x = self.config.region.project(x)
         return float(t), float(p), x
 
-    def predict(self, state: ManipulationState, top_k: int = 1) -> list[ScoredView]:
+    def predict(self, state: ManipulationState, top_k: int = 1, reach: ViewReach | None = None) -> list[ScoredView]:
         """The ``top_k`` best feasible views, best first. With the ``coarse`` search, the best
         is the full scan's (docs/model.md) and the rest are the best of what it scored: the
         refined neighbourhoods, then the coarse set (about 13 deg apart, which is what distinct
         alternatives need); ``search="full"`` for the exact top-k of every candidate. The best
         is then moved off the candidate grid to the centre of the good scores about it
         (:func:`~telecam.model.search.mean_shift`, into the feasible region); its score stays its
-        candidate's."""
+        candidate's.
+
+        ``reach`` (a robot's camera, :class:`~telecam.geometry.reach.ViewReach`): only views it can
+        take are returned, each at the radius of its band nearest the region's. The ranked candidates
+        are tested in turn (at most :data:`MAX_REACH_TESTS`), and the refined best only counts when
+        it is reachable too (else its reachable candidate stays); fewer than ``top_k`` views, or
+        none, when no more are reachable."""
         best, z, _, (idx, zs) = self._search(state, top_k)
-        p = self._probability(z)
+        target = state.target.position
         r = self.config.region.radius
-        positions = state.target.position + r * self._dirs[best]  # (k, 3), one pass for all k
+        radii = np.full(len(best), r)
+        if reach is not None:
+            best, z, radii = self._reachable(best, idx, zs, top_k, reach, target)
+            if len(best) == 0:
+                return []
+        p = self._probability(z)
+        directions = self._dirs[best]  # (k, 3)
         theta, phi = self.candidates.theta[best].tolist(), self.candidates.phi[best].tolist()
-        theta[0], phi[0], x = self.refine(idx, self._probability(zs), int(best[0]))
-        positions[0] = state.target.position + r * x
+        t, f, x = self.refine(idx, self._probability(zs), int(best[0]))
+        r0 = r if reach is None else reachable_radius(reach, t, f, target, r)
+        if r0 is not None:
+            theta[0], phi[0], directions[0], radii[0] = t, f, x, r0
+        positions = target + radii[:, None] * directions  # (k, 3), one pass for all k
         return [
-            ScoredView(Viewpoint(t, f, r), positions[j], s)
-            for j, (t, f, s) in enumerate(zip(theta, phi, p.tolist(), strict=True))
+            ScoredView(Viewpoint(t, f, float(radius)), positions[j], s)
+            for j, (t, f, radius, s) in enumerate(zip(theta, phi, radii, p.tolist(), strict=True))
         ]
+
+    def _reachable(
+        self,
+        best: NDArray[np.intp],
+        idx: NDArray[np.intp],
+        zs: np.ndarray,
+        top_k: int,
+        reach: ViewReach,
+        target: NDArray[np.float64],
+    ) -> tuple[NDArray[np.intp], np.ndarray, NDArray[np.float64]]:
+        """The first ``top_k`` reachable of the search's ``best``, then of the other scored candidates
+        ``idx`` by their logits ``zs``: their indices, logits and reachable radii."""
+        logit = dict(zip(idx.tolist(), zs.tolist(), strict=True))
+        rest = [int(i) for i in idx[np.argsort(-zs, kind="stable")] if int(i) not in set(best.tolist())]
+        ranked = list(dict.fromkeys([*best.tolist(), *rest]))[:MAX_REACH_TESTS]
+        found: list[tuple[int, float]] = []
+        for i in ranked:
+            radius = reachable_radius(reach, float(self.candidates.theta[i]), float(self.candidates.phi[i]), target,
+                                      self.config.region.radius)  # fmt: skip
+            if radius is not None:
+                found.append((i, radius))
+                if len(found) == max(1, int(top_k)):
+                    break
+        keep = np.array([i for i, _ in found], dtype=np.intp)
+        return keep, np.array([logit[i] for i in keep.tolist()]), np.array([rr for _, rr in found], dtype=np.float64)

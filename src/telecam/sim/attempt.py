@@ -51,13 +51,15 @@ class FinishedAttempt:
     action_time: float | None = None
     decided_time: float | None = None
     grasp: GraspOutcome | None = None
+    visible: float | None = None
+    """The share of the target's pixels the camera saw at the final action (``telecam.sim.occlusion``)."""
 
     def to_record(self, id: str, meta: Mapping[str, Any] | None = None) -> ControlSequence:
         """The telecam-sequence v1 record, through :func:`telecam.data.state.record_attempt`.
 
         ``meta`` gains ``sim_task``, ``request_time``, ``action_time`` and ``decided_time``
         (simulated seconds since the reset), for a pick its ``grasp`` outcome, for a placement its
-        ``iou``; the caller's keys win.
+        ``iou``, and ``visible`` (the target's visible share at the final action); the caller's keys win.
         """
         extra: dict[str, Any] = {"sim_task": self.sim_task, "request_time": round(self.request_time, 6)}
         for key in ("action_time", "decided_time"):
@@ -65,8 +67,9 @@ class FinishedAttempt:
                 extra[key] = round(value, 6)
         if self.grasp is not None:
             extra["grasp"] = self.grasp
-        if self.iou is not None:
-            extra["iou"] = round(self.iou, 6)
+        for key in ("iou", "visible"):
+            if (value := getattr(self, key)) is not None:
+                extra[key] = round(value, 6)
         meta = {**extra, **(meta or {})}
         return record_attempt(self.state, self.trajectory, success=self.success, id=id, sources=self.sources, meta=meta)
 
@@ -129,6 +132,7 @@ class AttemptRecorder:
         iou: float | None = None,
         grasp: GraspOutcome | None = None,
         decided_time: float | None = None,
+        visible: float | None = None,
     ) -> FinishedAttempt:
         """The attempt of a final action at simulated ``time``; without a segment, the one-row
         attempt of ``fallback``. A pick decided later is finished with ``grasp=None`` and decided by
@@ -148,6 +152,7 @@ class AttemptRecorder:
             action_time=time,
             decided_time=decided_time,
             grasp=grasp,
+            visible=visible,
         )
         self._clear()
         return done

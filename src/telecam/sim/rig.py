@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from telecam.errors import ConfigError
+from telecam.geometry.reach import ViewReach
 from telecam.geometry.rotations import quat_from_yaw, quat_to_matrix, quat_to_yaw
 from telecam.sim import constants as C
 from telecam.sim.history import PoseHistory
@@ -94,6 +95,8 @@ class Rig:
         self._support = self.cubes[support] if support is not None else None
         mark = bid(TARGET_MARK) if spec.target is not None and support is None else -1
         self._mark = int(m.body_mocapid[mark]) if mark >= 0 else None
+        self.place_body = self._support if self._support is not None else (mark if mark >= 0 else None)
+        """The body that shows the place target (the cube that carries it, or the mark), or ``None``."""
         self._free_qpos = {b: m.jnt_qposadr[m.body_jntadr[b]] for b in [self.red, *self.cubes]}
         period = round(1.0 / (C.HISTORY_RATE_HZ * C.TIMESTEP_S))
         self._history = PoseHistory(C.HISTORY_LEN, period, C.TIMESTEP_S)
@@ -103,6 +106,12 @@ class Rig:
         self._arm = np.zeros(4)
 
     # -- layout -------------------------------------------------------------------------------
+    @property
+    def reach(self) -> ViewReach | None:
+        """The camera's reach beyond the feasible region's bounds: ``None``, since the floating
+        rig's ideal camera takes every view of the region (the arms' rig has one)."""
+        return None
+
     def lay_out(self, spec: TaskSpec) -> None:
         """Reset the physics to ``spec``'s initial state (cubes, target mark, gripper open at rest)
         and the clock to 0, after ``SETTLE_STEPS`` steps that let the cubes settle."""

@@ -42,6 +42,21 @@ __all__ = [
 
 RIGS = ("floating", "ur")
 """What carries the gripper and the camera: the floating 4-DoF gripper and the ideal camera, or the two UR arms."""
+
+
+def check_rig(rig: str) -> str:
+    """``rig`` if it is one of :data:`RIGS`, else an :class:`~telecam.errors.UnknownChoiceError` naming them.
+
+    >>> check_rig("arms")
+    Traceback (most recent call last):
+    ...
+    telecam.errors.UnknownChoiceError: unknown rig 'arms'; choose one of: floating, ur
+    """
+    if rig not in RIGS:
+        raise UnknownChoiceError("rig", rig, RIGS)
+    return rig
+
+
 RED_CUBE = "red_cube"
 GRIPPER_BODY = "gripper"
 ARM_JOINTS = ("gripper_x", "gripper_y", "gripper_z", "gripper_yaw")
@@ -222,8 +237,7 @@ def build_mjcf(
     >>> "red_cube" in build_mjcf(task_spec("pick"), 160, 90)
     True
     """
-    if rig not in RIGS:
-        raise UnknownChoiceError("rig", rig, RIGS)
+    check_rig(rig)
     if not (16 <= width <= 8192 and 16 <= height <= 8192):
         raise ConfigError(f"render size must be 16..8192 pixels each, got {width}x{height}")
     support = support_index(spec)

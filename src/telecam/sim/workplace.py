@@ -28,7 +28,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from telecam.data.record import ControlSequence, Gripper, Target
 from telecam.data.state import ManipulationState
-from telecam.errors import CommandError, ConfigError, UnknownChoiceError
+from telecam.errors import CommandError, ConfigError
+from telecam.geometry.reach import ViewReach
 from telecam.geometry.region import DEFAULT_REGION, FeasibleRegion
 from telecam.geometry.spherical import Viewpoint
 from telecam.sim import constants as C
@@ -36,9 +37,10 @@ from telecam.sim.attempt import AttemptRecorder, FinishedAttempt, GraspEvent, Pi
 from telecam.sim.commands import CameraCommand, GripperCommand, as_vector, check_dt
 from telecam.sim.grasp import GraspWatch
 from telecam.sim.measures import TrialResult, placement_iou
+from telecam.sim.occlusion import body_geoms, visible_fraction
 from telecam.sim.render import FrameRenderer
 from telecam.sim.rig import Rig
-from telecam.sim.scene import RIGS
+from telecam.sim.scene import check_rig
 from telecam.sim.tasks import TaskSpec, random_spec, task_spec
 from telecam.sim.viewing import clamp_view, point_camera, view_axes
 
@@ -70,8 +72,7 @@ class Workplace:
         region: FeasibleRegion = DEFAULT_REGION,
         rig: str = "floating",
     ) -> None:
-        if rig not in RIGS:
-            raise UnknownChoiceError("rig", rig, RIGS)
+        check_rig(rig)
         self.spec: TaskSpec = task_spec(task)
         self.task = task
         self.width, self.height = int(width), int(height)
@@ -177,6 +178,12 @@ class Workplace:
         if self._phase == "done":
             task = self.spec.kind if self._pick_success else "pick"
         return ManipulationState(task, self.target(), self.gripper(), self.rig.history(), self.camera_position)
+
+    @property
+    def reach(self) -> ViewReach | None:
+        """Which views the camera can take now beyond the region's bounds: the camera arm's reach
+        (``rig="ur"``, :class:`telecam.sim.arms.reach.ArmReach`), ``None`` on the floating rig."""
+        return self.rig.reach
 
     def arm_joints(self) -> FloatArray:
         """The two arms' joint angles ``(12,)`` rad: the UR16e's six, then the UR10e's (``rig="ur"`` only)."""
@@ -321,13 +328,13 @@ class Workplace:
         if self._phase != "pick":
             raise CommandError("close the gripper: it already holds the red cube; open_gripper() places it")
         self.end_gripper_hold()
-        before, t0 = self.manipulation_state(), self.time
+        before, t0, visible = self.manipulation_state(), self.time, self.visible_fraction()
         self.rig.set_fingers(open_=False)
         self.rig.advance(C.GRIPPER_CLOSE_S)
         missed = not self.rig.pads_touch_red()
         attempt = self._recorder.finish(before, t0, self._camera_source, action="pick", success=False,
                                         sim_task=self.task, grasp="missed" if missed else None,
-                                        decided_time=self.time if missed else None)  # fmt: skip
+                                        decided_time=self.time if missed else None, visible=visible)  # fmt: skip
         if missed:
             self._pick_success = False
             self._finish()
@@ -356,7 +363,7 @@ class Workplace:
             self._finish()
             self.attempts.append(attempt)
             return attempt
-        before, t0 = self.manipulation_state(), self.time
+        before, t0, visible = self.manipulation_state(), self.time, self.visible_fraction()
         self.rig.set_fingers(open_=True)
         self.rig.advance(C.RELEASE_SETTLE_S)
         self._iou = self.iou()
@@ -368,6 +375,7 @@ class Workplace:
             success=TrialResult.placed(self._iou),
             sim_task=self.task,
             iou=self._iou,
+            visible=visible,
         )
         self._finish()
         self.attempts.append(attempt)
@@ -387,12 +395,24 @@ class Workplace:
         self._phase = "done"
         self._end = self.time
 
+    def visible_fraction(self) -> float:
+        """The share in ``[0, 1]`` of the current target's pixels that the camera sees now (the
+        red cube while picking, the place target's cube or mark while placing), from segmentation
+        frames of :data:`~telecam.sim.occlusion.OCCLUSION_SIZE` (:func:`~telecam.sim.occlusion.visible_fraction`):
+        how much the arms, the gripper and the other cubes hide. Logged with every attempt (``meta.visible``)."""
+        body = self.rig.red if self._phase == "pick" or self.rig.place_body is None else self.rig.place_body
+        return visible_fraction(self._frames(), self.rig.data, self._mjv_camera, body_geoms(self.rig.model, body))
+
     # -- video --------------------------------------------------------------------------------------------
     def render(self, width: int | None = None, height: int | None = None) -> NDArray[np.uint8]:
         """The operator's video frame ``(height, width, 3)`` uint8 (default the workplace's size,
         at most that)."""
-        if self._renderer is None:
-            self._renderer = FrameRenderer(self.rig.model)
         w = self.width if width is None else int(width)
         h = self.height if height is None else int(height)
-        return self._renderer.render(self.rig.data, self._mjv_camera, w, h)
+        return self._frames().render(self.rig.data, self._mjv_camera, w, h)
+
+    def _frames(self) -> FrameRenderer:
+        """The renderer (its GL context made at the first frame)."""
+        if self._renderer is None:
+            self._renderer = FrameRenderer(self.rig.model)
+        return self._renderer

@@ -29,6 +29,7 @@ import numpy as np
 
 from telecam.errors import ConfigError
 from telecam.station.benchmarks.served import get_json
+from telecam.station.config import station_default
 
 __all__ = [
     "CHROMIUM",
@@ -68,7 +69,8 @@ class BenchSettings:
 
     width: int = field(default=1280, metadata={"help": None})
     height: int = field(default=720, metadata={"help": None})
-    fps: float = field(default=30.0, metadata={"help": "the stream rate asked for"})
+    fps: float = field(default=station_default("fps"), metadata={"help": "the stream rate asked for"})
+    rig: str = field(default=station_default("rig"), metadata={"help": "the workplace: ur (two arms) or floating"})
     seconds: float = field(default=10.0, metadata={"help": "how long to count frames"})
     presses: int = field(default=30, metadata={"help": "key presses timed for the delay"})
     warmup_s: float = 2.0
@@ -84,6 +86,9 @@ class BenchSettings:
             raise ConfigError(
                 f"station-bench: need seconds > 0, presses >= 1, warm-up >= 0; got {self.seconds}, {self.presses}"
             )
+        from telecam.sim.scene import check_rig  # here: the CLI builds its parser from this module
+
+        check_rig(self.rig)
 
 
 def summary(values: list[float]) -> dict[str, float]:
@@ -145,7 +150,7 @@ def served(settings: BenchSettings, *, mode: str = "manual", task: str = "top-pl
     from telecam.station.benchmarks.served import launch
 
     args = ["--width", str(settings.width), "--height", str(settings.height), "--fps", str(settings.fps),
-            "--mode", mode, "--task", task]  # fmt: skip
+            "--mode", mode, "--task", task, "--rig", settings.rig]  # fmt: skip
     if not settings.video:
         args.append("--no-video")
     with launch(args, model=settings.model, trainer=settings.trainer, seed_records=50 if settings.trainer else 0) as s:

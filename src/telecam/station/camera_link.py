@@ -34,12 +34,14 @@ from telecam.camera.driver import CameraDriver
 from telecam.geometry.spherical import Viewpoint
 from telecam.lifecycle.serving import VersionedPredictor
 from telecam.sim import GripperCommand, Workplace
-from telecam.station.outbound import CameraEvent, Prediction
+from telecam.station.outbound import CameraEvent, Notice, Prediction
 from telecam.station.panel import PanelFeed
 
 __all__ = ["CameraLink", "alternatives_settings"]
 
 Post = Callable[[dict[str, Any], str | None], None]
+SHORTENED = "the camera arm cannot reach further: the flight ends at the last view it can take"
+"""The page's notice for a flight cut short by the camera arm's reach."""
 
 
 def alternatives_settings(alternatives: int) -> ModeConfig:
@@ -148,14 +150,20 @@ class CameraLink:
                 self._reject("next view: no other alternative for this request")
             else:
                 self._prediction(self.controller, "alternative")
+                if self.controller.shortened:
+                    self._post(Notice(text=SHORTENED).dump(), None)
 
     def _report(self, tick: CameraTick) -> None:
         if tick.event is None:
             return
         if tick.event == "planned" and isinstance(self.controller, FlightController):
             self._prediction(self.controller, "request")
+            if self.controller.shortened:
+                self._post(Notice(text=SHORTENED).dump(), None)
         elif tick.event == "ignored":
             self._reject("view request ignored: the gripper is moving")
+        elif tick.event == "unreachable":
+            self._reject("view request: the camera arm can reach none of the model's best views")
         else:
             self._post(CameraEvent(event=tick.event).dump(), None)
 

@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
+import dataclasses
 import ipaddress
 import string
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from telecam.checks import check_flag, check_int, check_number
 from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.station.motion import MOTION_FRAMES
 from telecam.training.config import TrainConfig
 
-__all__ = ["MIN_TOKEN_LENGTH", "StationConfig", "is_loopback"]
+__all__ = ["MIN_TOKEN_LENGTH", "StationConfig", "is_loopback", "station_default"]
 
 MIN_TOKEN_LENGTH = 16
 """Shortest access token accepted, characters (``--token auto`` makes a 43-character one)."""
@@ -43,7 +45,8 @@ class StationConfig:
 
     Network: ``host``, ``port``, the access ``token`` (``None``: none; required off loopback).
     Video: ``width`` x ``height`` pixels at ``fps`` frames per second, JPEG ``quality`` (1-100).
-    Sessions: ``task`` and ``mode`` a new session starts with, ``max_sessions`` at once,
+    Sessions: ``task`` and ``mode`` a new session starts with, the ``rig`` of its simulated
+    workplace (:data:`telecam.sim.scene.RIGS`: ``ur``, the paper's two arms, or ``floating``), ``max_sessions`` at once,
     ``session_ttl_s`` a detached session is kept for its tab to come back, ``randomize``
     (Study 2's random layouts), ``seed`` of the sessions' random generators,
     ``alternatives`` distinct views offered per request (``N`` steps through them; 0 = off),
@@ -78,6 +81,11 @@ class StationConfig:
         default=None, metadata={"help": "access token every request must carry; 'auto' makes one", "metavar": "T"}
     )
     task: str = field(default="top-place", metadata={"help": "task a new session starts with (default {default})"})
+    rig: str = field(
+        default="ur",
+        metadata={"help": "the simulated workplace: ur (the paper's two arms, default) or floating (an ideal "
+                  "gripper and camera, faster)"},
+    )  # fmt: skip
     mode: str = field(default="assist", metadata={"help": "camera mode a new session starts with (default {default})"})
     width: int = field(default=1280, metadata={"help": "video width, pixels"})
     height: int = field(default=720, metadata={"help": "video height, pixels"})
@@ -159,10 +167,12 @@ class StationConfig:
         _number_in(self, "gripper_speed", 1e-3, 0.25)
         _number_in(self, "yaw_rate", 1e-3, 1.5)
         from telecam.camera.settings import MODES  # imported here: the CLI builds its parser from this module
+        from telecam.sim.scene import check_rig
         from telecam.sim.tasks import TASKS
 
         if self.task not in TASKS:
             raise UnknownChoiceError("task", self.task, TASKS)
+        check_rig(self.rig)
         if self.mode not in MODES:
             raise UnknownChoiceError("camera mode", self.mode, MODES)
         if self.motion_frame not in MOTION_FRAMES:
@@ -196,6 +206,16 @@ class StationConfig:
         if h == "::":
             return "[::1]"
         return f"[{h}]" if ":" in h and not h.startswith("[") else h
+
+
+def station_default(name: str) -> Any:
+    """The default of :class:`StationConfig`'s field ``name`` (written there once), for the
+    benchmarks' settings that mirror a station flag.
+
+    >>> station_default("fps"), station_default("rig")
+    (30.0, 'ur')
+    """
+    return next(f.default for f in dataclasses.fields(StationConfig) if f.name == name)
 
 
 def _int_in(cfg: StationConfig, name: str, lo: int, hi: int) -> None:

@@ -41,10 +41,9 @@ class RobotLink:
         self._post = post
 
     def workplace(self, task: str, config: StationConfig) -> Workplace:
-        """A new workplace of ``task`` for the session (the bridge's rig with a bridge)."""
-        if self.bridge is None:
-            return Workplace(task, width=config.width, height=config.height)
-        return Workplace(task, width=config.width, height=config.height, rig=self.bridge.rig)
+        """A new workplace of ``task`` for the session: of the station's rig, or the bridge's."""
+        rig = config.rig if self.bridge is None else self.bridge.rig
+        return Workplace(task, width=config.width, height=config.height, rig=rig)
 
     def start(self, wp: Workplace) -> None:
         """A trial starts: the arms go to ``wp``'s posture."""

@@ -20,7 +20,7 @@ from telecam.sim.arms.handles import ArmHandles
 from telecam.sim.arms.ik import DualArmIK
 from telecam.sim.arms.layout import CONTROL_DT, JOINT_KP, JOINT_KV
 from telecam.sim.arms.model import ArmsModel, camera_pose, tcp_pose
-from telecam.sim.arms.reach import feasible_solutions, start_postures
+from telecam.sim.arms.reach import ArmReach, feasible_solutions, start_postures
 from telecam.sim.rig import Rig
 from telecam.sim.tasks import TaskSpec
 
@@ -46,6 +46,12 @@ class URRig(Rig):
         self._last_tick = -1
         self._targets = {"gripper": np.zeros(6), "camera": np.zeros(6)}
         self._speeds = {"gripper": np.zeros(6), "camera": np.zeros(6)}
+        self._reach = ArmReach(lambda: self.arms.q(self.data, "gripper"))
+
+    @property
+    def reach(self) -> ArmReach:
+        """The camera arm's reach, against the gripper arm where it is now (:class:`ArmReach`)."""
+        return self._reach
 
     # -- hooks of Rig -------------------------------------------------------------------------------
     def _place_arm(self, spec: TaskSpec) -> None:

@@ -24,7 +24,6 @@ It reports:
 from __future__ import annotations
 
 import asyncio
-import dataclasses
 import os
 import signal
 import time
@@ -34,7 +33,7 @@ from typing import TYPE_CHECKING, Any
 
 from telecam.errors import ConfigError
 from telecam.station.benchmarks.soak_client import SoakSession, longest_below
-from telecam.station.config import StationConfig
+from telecam.station.config import station_default
 
 if TYPE_CHECKING:
     from telecam.station.benchmarks.served import ServedStation
@@ -44,11 +43,6 @@ __all__ = ["MIN_FPS", "SoakSettings", "format_soak", "run_soak"]
 MIN_FPS = 25.0
 """The frame rate below which a stretch counts (issue 18: none longer than 1 s)."""
 RSS_EVERY_S = 5.0
-
-
-def _station_default(name: str) -> Any:
-    """The default of :class:`~telecam.station.config.StationConfig`'s field ``name`` (written there once)."""
-    return next(f.default for f in dataclasses.fields(StationConfig) if f.name == name)
 
 
 @dataclass(frozen=True)
@@ -62,9 +56,10 @@ class SoakSettings:
     sessions: int | None = field(default=None, metadata={"help": "websocket sessions (default: the station's maximum)"})
     minutes: float = field(default=10.0, metadata={"help": "how long the sessions drive attempts (default {default})"})
     warmup_s: float = field(default=5.0, metadata={"help": "seconds before frames are counted (default {default})"})
-    width: int = field(default=_station_default("width"), metadata={"help": None})
-    height: int = field(default=_station_default("height"), metadata={"help": None})
-    fps: float = field(default=_station_default("fps"), metadata={"help": "the stream rate asked for"})
+    width: int = field(default=station_default("width"), metadata={"help": None})
+    height: int = field(default=station_default("height"), metadata={"help": None})
+    fps: float = field(default=station_default("fps"), metadata={"help": "the stream rate asked for"})
+    rig: str = field(default=station_default("rig"), metadata={"help": "the workplace: ur (two arms) or floating"})
     model: str | None = field(
         default=None, metadata={"help": "checkpoint to serve (default: the default model)", "metavar": "DIR"}
     )
@@ -87,10 +82,13 @@ class SoakSettings:
             raise ConfigError(f"station-soak: kill-trainer-s needs the trainer and S >= 0, got {self.kill_trainer_s}")
         if not (self.minutes > 0 and self.warmup_s >= 0):
             raise ConfigError(f"station-soak: need minutes > 0 and warm-up >= 0; got {self.minutes}, {self.warmup_s}")
+        from telecam.sim.scene import check_rig  # here: the CLI builds its parser from this module
+
+        check_rig(self.rig)
 
     @property
     def n_sessions(self) -> int:
-        return _station_default("max_sessions") if self.sessions is None else self.sessions
+        return station_default("max_sessions") if self.sessions is None else self.sessions
 
 
 async def _kill_trainer(station: ServedStation, after_s: float, out: dict[str, Any]) -> None:
@@ -177,7 +175,8 @@ def run_soak(settings: SoakSettings) -> dict[str, Any]:
     n = settings.n_sessions
     load = round(os.getloadavg()[0], 2)
     args = ["--width", str(settings.width), "--height", str(settings.height), "--fps", str(settings.fps),
-            "--mode", "assist", "--max-sessions", str(max(n, _station_default("max_sessions")))]  # fmt: skip
+            "--mode", "assist", "--rig", settings.rig,
+            "--max-sessions", str(max(n, station_default("max_sessions")))]  # fmt: skip
     db = None if settings.db is None else Path(settings.db)
     with launch(args, model=settings.model, trainer=settings.trainer, db=db) as station:
         pid = station.process.pid

@@ -1,0 +1,101 @@
+"""A robot's reach in the camera modes: flights end at the last view it can take, requests find
+only reachable views, and a request with none says so (toy reaches; the arms' own in tests/sim)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from telecam.camera import make_controller
+from telecam.camera.modes import REACH_STEP_DEG
+from telecam.geometry import Viewpoint
+from telecam.geometry.reach import ViewReach
+from tests.camera.camera_helpers import TARGET, FixedPredictor, drive
+
+
+@dataclass
+class PhiBelow:
+    """Views with ``phi <= limit_deg`` only, at every radius of the band; counts its tests."""
+
+    limit_deg: float
+    radii: tuple[float, ...] = (0.5, 0.6, 0.7)
+    tests: int = 0
+
+    def reachable(self, view: Viewpoint, target: np.ndarray) -> bool:
+        self.tests += 1
+        return view.degrees[1] <= self.limit_deg + 1e-9
+
+
+def request_once(reach: ViewReach | None, at: int = 0):  # type: ignore[no-untyped-def]
+    return lambda i: {"request": i == at, "reach": reach}
+
+
+def test_a_toy_reach_is_a_view_reach() -> None:
+    assert isinstance(PhiBelow(0.0), ViewReach)
+
+
+def test_a_flight_ends_at_the_last_view_the_camera_can_reach() -> None:
+    """A flight to phi = 60 deg, with nothing beyond phi = 20 deg reachable."""
+    cam = make_controller("random", rng=np.random.default_rng(0))
+    goal = cam.fly_to(
+        Viewpoint.from_degrees(50.0, -30.0), Viewpoint.from_degrees(50.0, 60.0), 0.0, PhiBelow(20.0), TARGET
+    )
+    assert cam.shortened and cam.path is not None and goal == cam.path.goal
+    phi = [v.degrees[1] for v in cam.path.waypoints(np.radians(0.5))]
+    assert max(phi) <= 20.0 + 1e-6  # never beyond the reach, along the whole flight
+    assert goal.degrees[1] > 20.0 - 1.5 * REACH_STEP_DEG  # and not far short of it
+
+
+def test_a_flight_whose_first_step_is_out_of_reach_stays_put() -> None:
+    cam = make_controller("random", rng=np.random.default_rng(0))
+    start = Viewpoint.from_degrees(60.0, 10.0)  # on the edge of the reach; the goal lies beyond it
+    goal = cam.fly_to(start, Viewpoint.from_degrees(40.0, 60.0), 0.0, PhiBelow(10.0), TARGET)
+    assert cam.shortened and goal.degrees == pytest.approx([60.0, 10.0]) and cam.path is not None
+    assert cam.path.duration == 0.0
+
+
+def test_the_random_mode_flies_in_reach() -> None:
+    cam = make_controller("random", rng=np.random.default_rng(1))
+    reach = PhiBelow(0.0)
+    run = drive(cam, 600, Viewpoint.from_degrees(60.0, -20.0), lambda i: {"request": i % 60 == 0, "reach": reach})
+    assert max(v.degrees[1] for v in run.views) <= 1e-6 and reach.tests > 0
+
+
+def test_a_flight_in_reach_is_not_shortened(start_view: Viewpoint, predictor: FixedPredictor) -> None:
+    cam = make_controller("auto", predictor=predictor)
+    run = drive(cam, 90, start_view, request_once(PhiBelow(180.0)))
+    assert not cam.shortened and run.last.degrees == pytest.approx([40.0, 60.0])
+
+
+def test_the_model_is_asked_for_reachable_views_only(start_view: Viewpoint, predictor: FixedPredictor) -> None:
+    """The fixture's best view (phi 60) is out of reach; the third (phi -30) is flown to."""
+    cam = make_controller("auto", predictor=predictor)
+    run = drive(cam, 120, start_view, request_once(PhiBelow(0.0)))
+    assert run.last.degrees == pytest.approx([70.0, -30.0])
+
+
+def test_a_request_with_no_reachable_view_says_so(start_view: Viewpoint, predictor: FixedPredictor) -> None:
+    cam = make_controller("auto", predictor=predictor)
+    run = drive(cam, 10, start_view, request_once(PhiBelow(-90.0)))
+    assert run.ticks[0].event == "unreachable" and cam.path is None
+    assert all(v == start_view for v in run.views)
+
+
+def test_a_replanned_flight_stays_in_reach(start_view: Viewpoint) -> None:
+    """A second request during a flight re-plans from its motion; the new route is tested too."""
+    views = iter([Viewpoint.from_degrees(40.0, -40.0), Viewpoint.from_degrees(40.0, 60.0)])
+
+    class Next:
+        def predict(self, state, top_k=1, reach=None):  # type: ignore[no-untyped-def]
+            from telecam.model.api import ScoredView
+
+            v = next(views)
+            return [ScoredView(v, v.position(state.target.position), 1.0)]
+
+    reach = PhiBelow(5.0)
+    cam = make_controller("auto", predictor=Next())
+    run = drive(cam, 150, start_view, lambda i: {"request": i in (0, 20), "reach": reach})
+    assert run.ticks[20].event == "planned" and cam.shortened
+    assert max(v.degrees[1] for v in run.views) <= 5.0 + 1e-6
