@@ -28,6 +28,7 @@ from telecam.data.jsonl import write_sequences
 from telecam.data.record import ControlSequence
 from telecam.errors import ConfigError
 from telecam.model.api import Predictor
+from telecam.sim.scene import check_rig
 from telecam.study.analysis import analyze
 from telecam.study.design import StudyDesign
 from telecam.study.report import write_analysis
@@ -63,7 +64,9 @@ class PipelineConfig:
     requests along the flights; before them it was 40, chosen on the participants'
     demonstrations, where 20 left the held-out error 2 degrees higher, see ``docs/study.md``);
     ``workers`` processes; ``max_trial_s``; ``out`` folder (or none);
-    ``perception``, the participants' noise model (the calibrated default, ``docs/study.md``)."""
+    ``perception``, the participants' noise model (the calibrated default, ``docs/study.md``);
+    ``rig``, the workplace the trials run on (:data:`telecam.sim.scene.RIGS`: ``floating``, the
+    default, or ``ur``, the paper's two arms)."""
 
     design: StudyDesign
     demo_trials: int = 12
@@ -74,8 +77,10 @@ class PipelineConfig:
     max_trial_s: float = MAX_TRIAL_S
     out: Path | None = None
     perception: PerceptionModel = field(default_factory=PerceptionModel)
+    rig: str = "floating"
 
     def __post_init__(self) -> None:
+        check_rig(self.rig)
         if not isinstance(self.perception, PerceptionModel):
             raise ConfigError(f"study: perception must be a PerceptionModel, got {type(self.perception).__name__}")
         for name, low in (("demo_trials", 1), ("epochs", 1), ("workers", 1)):
@@ -143,7 +148,7 @@ def run_study(
                 raise ConfigError("study: modes auto/assist need a model: pass --model DIR or --train-on-participants")
             t = time.perf_counter()
             jobs = [
-                Job("demo", p, i, d, config.demo_trials, config.max_trial_s, config.perception)
+                Job("demo", p, i, d, config.demo_trials, config.max_trial_s, config.perception, config.rig)
                 for i, p in enumerate(participants)
             ]
             demos = run_jobs(jobs, workers=config.workers, progress=_stage(progress, "demonstrations"))
@@ -157,7 +162,10 @@ def run_study(
             timing["training_s"] = round(time.perf_counter() - t, 2)
             source = folder
         t = time.perf_counter()
-        jobs = [Job("study", p, i, d, 0, config.max_trial_s, config.perception) for i, p in enumerate(participants)]
+        jobs = [
+            Job("study", p, i, d, 0, config.max_trial_s, config.perception, config.rig)
+            for i, p in enumerate(participants)
+        ]
         sessions = run_jobs(jobs, workers=config.workers, predictor=source, progress=_stage(progress, "study"))
         rows = [r for s in sessions for r in s.rows]
         timing["study_s"] = round(time.perf_counter() - t, 2)
@@ -167,6 +175,7 @@ def run_study(
     result.update(
         design={k: v for k, v in asdict(d).items() if k != "region"},
         seed=d.seed,
+        rig=config.rig,
         model=model_info,
         timing=timing,
         perception={"renders": False, **asdict(config.perception)},

@@ -58,7 +58,7 @@ PredictorSource = str | Path | Predictor | None
 @dataclass(frozen=True)
 class Job:
     """One session: ``kind`` ``"study"`` or ``"demo"``, the participant and its 0-based ``index``;
-    the participant perceives through ``perception``."""
+    the participant perceives through ``perception``; the workplaces have the ``rig``."""
 
     kind: str
     participant: Participant
@@ -67,6 +67,7 @@ class Job:
     demo_trials: int = 0
     max_trial_s: float = MAX_TRIAL_S
     perception: PerceptionModel = field(default_factory=PerceptionModel)
+    rig: str = "floating"
 
 
 class WorkerDied(TelecamError):
@@ -87,7 +88,7 @@ class _Worker:
 
     def __init__(self, source: PredictorSource, marks: Path | None = None) -> None:
         self.marks = marks
-        self.workplaces: dict[str, Workplace] = {}
+        self.workplaces: dict[tuple[str, str], Workplace] = {}
         self.predictor: Predictor | None
         if isinstance(source, str | Path):
             from telecam.model.predictor import ViewpointPredictor
@@ -96,10 +97,10 @@ class _Worker:
         else:
             self.predictor = source
 
-    def workplace(self, task: str) -> Workplace:
-        if task not in self.workplaces:
-            self.workplaces[task] = Workplace(task, width=SIM_SIZE, height=SIM_SIZE)
-        return self.workplaces[task]
+    def workplace(self, task: str, rig: str) -> Workplace:
+        if (task, rig) not in self.workplaces:
+            self.workplaces[task, rig] = Workplace(task, width=SIM_SIZE, height=SIM_SIZE, rig=rig)
+        return self.workplaces[task, rig]
 
     def run(self, job: Job) -> SessionResult:
         return self.demo(job) if job.kind == "demo" else self.study(job)
@@ -125,7 +126,7 @@ class _Worker:
                 meta = {"participant": p.id, "style": p.style.name, "session": "study", "order": position}
                 self._at(job, mode, spec)
                 run = run_trial(
-                    self.workplace(spec.task), sim, mode, camera, spec, np.random.default_rng(key),
+                    self.workplace(spec.task, job.rig), sim, mode, camera, spec, np.random.default_rng(key),
                     max_trial_s=job.max_trial_s, meta=meta,
                 )  # fmt: skip
                 rows.append(run.row)
@@ -146,7 +147,7 @@ class _Worker:
             self._at(job, "manual", spec)
             meta = {"participant": p.id, "style": p.style.name, "session": "demo", "order": 0}
             run = run_trial(
-                self.workplace(spec.task), sim, "manual", camera, spec,
+                self.workplace(spec.task, job.rig), sim, "manual", camera, spec,
                 np.random.default_rng([d.seed, job.index, DEMO_KEY, k]),
                 max_trial_s=job.max_trial_s, collect=True, meta=meta,
             )  # fmt: skip
