@@ -10,6 +10,7 @@ import pytest
 
 from telecam.camera import make_controller
 from telecam.camera.modes import REACH_STEP_DEG
+from telecam.errors import ConfigError
 from telecam.geometry import Viewpoint
 from telecam.geometry.reach import ViewReach
 from tests.camera.camera_helpers import TARGET, FixedPredictor, drive
@@ -99,3 +100,23 @@ def test_a_replanned_flight_stays_in_reach(start_view: Viewpoint) -> None:
     run = drive(cam, 150, start_view, lambda i: {"request": i in (0, 20), "reach": reach})
     assert run.ticks[20].event == "planned" and cam.shortened
     assert max(v.degrees[1] for v in run.views) <= 5.0 + 1e-6
+
+
+def test_the_occlusion_penalty_puts_a_clear_view_first(start_view: Viewpoint, predictor: FixedPredictor) -> None:
+    """The fixture's best view (phi 60) would see a tenth of the target; with the penalty the auto
+    mode flies to its clear third view, and asks the model for the views it measures."""
+    from telecam.camera import ModeConfig
+    from telecam.camera.auto import AutoCamera
+    from telecam.camera.settings import OCCLUSION_VIEWS
+
+    def visibility(view: Viewpoint) -> float:
+        return 0.1 if abs(view.degrees[1] - 60.0) < 5.0 else 1.0
+
+    def flown(penalty: float) -> Viewpoint:
+        cam = AutoCamera(predictor, config=ModeConfig(occlusion_penalty=penalty))
+        return drive(cam, 120, start_view, lambda i: {"request": i == 0, "visibility": visibility}).last
+
+    assert flown(0.0).degrees == pytest.approx([40.0, 60.0])
+    assert flown(0.5).degrees == pytest.approx([70.0, -30.0]) and predictor.calls[-1] == OCCLUSION_VIEWS
+    with pytest.raises(ConfigError, match="occlusion_penalty"):
+        ModeConfig(occlusion_penalty=1.5)

@@ -174,6 +174,40 @@ def test_ik_tracks_within_the_speed_limits_and_keeps_the_arms_apart(homes: tuple
         DualArmIK(model, solver="cplex")
 
 
+def test_an_ik_program_without_a_solution_is_relaxed_not_raised(homes: tuple[np.ndarray, np.ndarray]) -> None:
+    """A joint just outside its range asks for a return faster than its speed limit: no solution
+    with every limit. The tick puts it back in range and goes on (counted), it does not raise."""
+    ik = DualArmIK(ArmsModel())
+    qg, qc = homes
+    ik.reset(qg, qc)
+    m = ik.arms.model
+    q = ik.configuration.q.copy()
+    j = int(ik.arms.qpos_index["camera"][2])  # the elbow, +-180 deg
+    q[j] = m.jnt_range[j, 1] + 0.05
+    ik.configuration.update(q)
+    step = ik.step()
+    assert ik.relaxed == 1 and np.all(np.abs(step.camera) <= m.jnt_range[ik.arms.qpos_index["camera"], 1] + 1e-9)
+    ik.step()
+    assert ik.relaxed == 1  # back in range: the full program again
+
+
+def test_a_camera_placed_at_once_keeps_every_joint_in_its_range(make_workplace: Callable[..., Workplace]) -> None:
+    """The jump to the closed-form solution nearest the arm's joints never unwraps a joint out of its
+    range (it did, and the next IK tick had no solution: issue 15's Study 1 on the arms)."""
+    wp = make_workplace("top-place", rig="ur")
+    rig = wp.rig
+    assert isinstance(rig, URRig)
+    arm, _ = rig.solver.arm("camera")
+    rng = np.random.default_rng(0)
+    for _ in range(40):
+        theta, phi = wp.region.sample(rng)
+        wp.set_camera(Viewpoint(float(theta), float(phi)))
+        q = rig.arms.q(rig.data, "camera")
+        assert np.all(q >= np.array(arm.lower) - 1e-9) and np.all(q <= np.array(arm.upper) + 1e-9)
+    wp.wait(0.5)
+    assert rig.ik.relaxed == 0
+
+
 def test_reachable_views_are_cached_per_position(homes: tuple[np.ndarray, np.ndarray]) -> None:
     theta = np.radians([55.0, 80.0])
     phi = np.radians([20.0, 180.0])

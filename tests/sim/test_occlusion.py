@@ -83,3 +83,20 @@ def test_every_attempt_logs_how_much_of_its_target_the_camera_saw(
     assert [r.meta["sim_task"] for r in records] == ["top-place", "top-place"]
     for a, r in zip(wp.attempts, records, strict=True):
         assert a.visible is not None and 0.3 < a.visible <= 1.0 and r.meta["visible"] == round(a.visible, 6)
+
+
+@pytest.mark.parametrize("rig", ["floating", "ur"])
+def test_a_view_not_taken_is_measured_where_the_camera_would_be(
+    rig: str, make_workplace: Callable[..., Workplace]
+) -> None:
+    """``visible_from`` tells a view the gripper blocks from a clear one without moving the camera, and
+    agrees with the camera's own measure at its current view (the camera arm, left out, hides nothing there)."""
+    wp = make_workplace("pick", rig=rig)
+    view = Viewpoint.from_degrees(60.0, 20.0)
+    red = wp.target().position
+    palm = np.array([0.0, 0.0, 0.07])
+    go_to(wp, red + 0.16 * view.direction - palm, 0.0, tol=0.004)
+    here = wp.camera_view
+    blocked, clear = wp.visible_from(view), wp.visible_from(Viewpoint.from_degrees(60.0, 80.0))
+    assert blocked < 0.5 < clear and wp.camera_view == here
+    assert wp.visible_from(here) == pytest.approx(wp.visible_fraction(), abs=0.05)

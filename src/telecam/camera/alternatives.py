@@ -6,13 +6,17 @@
   alternatives sees different views, not near-duplicates.
 - :func:`view_in_direction`: a manual nudge during an automatic move read as a hint of intent:
   the best-scored candidate that lies in the nudge's direction as seen from the current view.
+- :func:`penalize_occlusion`: the views that would hide the target (behind the gripper, an arm,
+  another cube) lose score in proportion to the share they hide, so a clear view of about the same
+  score goes first.
 - :func:`relative_confidence`: what a person can read of the alternatives' scores (each in
   ``[0, 1]``, often all near 0): how the model shares its confidence among them.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import replace
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -22,7 +26,14 @@ from telecam.geometry.distance import angle_between
 from telecam.geometry.spherical import Viewpoint
 from telecam.model.api import ScoredView
 
-__all__ = ["SCORE_EPS", "distinct_views", "relative_confidence", "tangent_direction", "view_in_direction"]
+__all__ = [
+    "SCORE_EPS",
+    "distinct_views",
+    "penalize_occlusion",
+    "relative_confidence",
+    "tangent_direction",
+    "view_in_direction",
+]
 
 SCORE_EPS = 1e-12
 """Scores are clipped into ``[SCORE_EPS, 1 - SCORE_EPS]`` before their log-odds are taken."""
@@ -46,6 +57,27 @@ def distinct_views(views: Sequence[ScoredView], min_separation: float, limit: in
         if all(float(angle_between(v.view.direction, k.view.direction)) >= min_separation for k in kept):
             kept.append(v)
     return kept
+
+
+def penalize_occlusion(
+    views: Sequence[ScoredView], visibility: Callable[[Viewpoint], float], penalty: float, measured: int
+) -> list[ScoredView]:
+    """``views`` (best first) with the first ``measured`` rescored ``score - penalty * (1 - visible)``
+    (clipped to ``[0, 1]``; ``visible``, the target's share in ``[0, 1]`` that ``visibility(view)``
+    says the view sees) and ranked again among themselves; the rest follow as they were.
+
+    >>> vs = [ScoredView(Viewpoint.from_degrees(30, p), np.zeros(3), s) for p, s in [(0, .9), (40, .8), (80, .7)]]
+    >>> hidden_at_0 = lambda v: 0.2 if abs(v.phi) < 1e-9 else 1.0  # the first view sees a fifth of the target
+    >>> [(round(v.view.degrees[1]), round(v.score, 2)) for v in penalize_occlusion(vs, hidden_at_0, 0.5, 2)]
+    [(40, 0.8), (0, 0.5), (80, 0.7)]
+    """
+    if not 0.0 <= penalty <= 1.0:
+        raise ConfigError(f"occlusion penalty must be in [0, 1], got {penalty}")
+    head = [
+        replace(v, score=float(np.clip(v.score - penalty * (1.0 - float(visibility(v.view))), 0.0, 1.0)))
+        for v in views[:measured]
+    ]
+    return sorted(head, key=lambda v: -v.score) + list(views[measured:])
 
 
 def tangent_direction(current: Viewpoint, other: ArrayLike) -> tuple[float, float]:

@@ -17,11 +17,11 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from telecam.camera.alternatives import distinct_views, view_in_direction
+from telecam.camera.alternatives import distinct_views, penalize_occlusion, view_in_direction
 from telecam.camera.context import CameraContext, CameraTick
 from telecam.camera.modes import FlightController, manual_step
 from telecam.camera.planner import PathPlanner
-from telecam.camera.settings import ModeConfig
+from telecam.camera.settings import OCCLUSION_VIEWS, ModeConfig
 from telecam.errors import CommandError, ConfigError
 from telecam.geometry.reach import ViewReach
 from telecam.geometry.spherical import Viewpoint, rad
@@ -89,6 +89,8 @@ class AutoCamera(FlightController):
             return False
         if not views:
             raise ConfigError(f"{self.name} camera: the predictor returned no view")
+        if self.config.occlusion_penalty > 0 and ctx.visibility is not None:
+            views = penalize_occlusion(views, ctx.visibility, self.config.occlusion_penalty, OCCLUSION_VIEWS)
         self._candidates = views
         if self.config.alternatives > 0:
             self._ranked = distinct_views(views, float(rad(self.config.min_separation_deg)), self.config.alternatives)

@@ -9,6 +9,7 @@ moves it up, which is -theta (towards the zenith).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, fields
 from typing import Literal, TypeVar
 
@@ -100,7 +101,9 @@ class CameraContext:
     needed by ``auto``/``assist`` on a request. ``reach``: which views the camera can take beyond the
     region's bounds (a robot's camera, :class:`~telecam.geometry.reach.ViewReach`; ``None``: every
     view of the region, the ideal camera): flights end at the last view it can take, and the model
-    is asked for reachable views only.
+    is asked for reachable views only. ``visibility``: ``view -> share`` in ``[0, 1]`` of the target
+    a camera at ``view`` would see (the workplace's occlusion measure; ``None``: not measured), for
+    the occlusion penalty.
     """
 
     time: float
@@ -112,6 +115,7 @@ class CameraContext:
     request: bool = False
     state: ManipulationState | None = None
     reach: ViewReach | None = None
+    visibility: Callable[[Viewpoint], float] | None = None
 
     def __post_init__(self) -> None:
         """Check and normalise a context built by hand (the boundary: tests, benchmarks, a robot's
@@ -136,6 +140,8 @@ class CameraContext:
             raise CommandError(
                 f"camera context: reach must offer reachable(view, target), got {type(self.reach).__name__}"
             )
+        if self.visibility is not None and not callable(self.visibility):
+            raise CommandError(f"camera context: visibility must be a function of a view, got {self.visibility!r}")
 
     @classmethod
     def trusted(
@@ -149,6 +155,7 @@ class CameraContext:
         request: bool,
         state: ManipulationState | None,
         reach: ViewReach | None = None,
+        visibility: Callable[[Viewpoint], float] | None = None,
     ) -> CameraContext:
         """A tick's context from inputs already checked where they entered (a workplace's own
         time, view and positions ``(3,)``; the trackpad ``(right, up)`` checked by the page's
@@ -156,7 +163,9 @@ class CameraContext:
         re-checking them; only the trackpad is scaled to length <= 1 (``None``: no input).
         """
         manual = _NO_INPUT if manual is None else _unit_clipped(manual)
-        return _unchecked(cls, time, view, target, gripper, gripper_stationary, manual, request, state, reach)
+        return _unchecked(
+            cls, time, view, target, gripper, gripper_stationary, manual, request, state, reach, visibility
+        )
 
     @property
     def trackpad(self) -> FloatArray:

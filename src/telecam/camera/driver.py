@@ -94,8 +94,9 @@ class CameraDriver:
                 wp.set_camera(tick.view, look_at=tick.look_at if c.follows_gripper else None, source=tick.source)
         else:
             state = wp.request_view() if request else None
+            grip = wp.gripper().position
             ctx = CameraContext.trusted(
-                t0, view, target, wp.gripper().position, stationary, manual, request, state, reach
+                t0, view, target, grip, stationary, manual, request, state, reach, wp.visible_from
             )
             tick = c.update(ctx, dt)
             if tick.source is None:

@@ -14,7 +14,11 @@ import numpy as np
 from telecam.errors import ConfigError
 from telecam.geometry.spherical import Viewpoint, rad
 
-__all__ = ["MODES", "MODE_NAMES", "MODE_SETTINGS", "ModeConfig"]
+__all__ = ["MODES", "MODE_NAMES", "MODE_SETTINGS", "OCCLUSION_VIEWS", "ModeConfig"]
+
+OCCLUSION_VIEWS = 8
+"""How many of a request's best views the occlusion penalty measures (about 3-5 ms each, two
+320 x 180 segmentation frames, on a 2-core AMD EPYC)."""
 
 MODES = ("manual", "random", "dynamic", "auto", "assist")
 """The camera modes: Manu-Cam, Rand-Cam, Dyna-Cam, Auto-Cam, Assist-Cam (paper Sec. 4.1, 4.3)."""
@@ -42,7 +46,10 @@ class ModeConfig:
     ``nudge_cone_deg``: half-angle of "in that direction". ``nudge_min_deg``: the least step a
     nudge may choose. ``takeover_s``: input held this long hands the camera to the operator even
     with shared autonomy. ``dynamic_view``: Dyna-Cam's fixed viewpoint about the gripper (``None``:
-    drawn uniformly from the region at each reset).
+    drawn uniformly from the region at each reset). ``occlusion_penalty``: beyond the paper, a
+    request's first :data:`OCCLUSION_VIEWS` views lose this much score per share of the target they
+    would hide (Rakita et al. 2019 avoid occlusion explicitly; auto, assist; 0 = off), measured by the
+    workplace (:attr:`~telecam.camera.context.CameraContext.visibility`).
     """
 
     manual_speed_deg_s: float = 45.0
@@ -55,6 +62,7 @@ class ModeConfig:
     nudge_min_deg: float = 10.0
     takeover_s: float = 0.5
     dynamic_view: Viewpoint | None = None
+    occlusion_penalty: float = 0.0
 
     def __post_init__(self) -> None:
         def number(name: str, lo: float, hi: float, *, open_lo: bool = False) -> None:
@@ -69,6 +77,7 @@ class ModeConfig:
         number("nudge_cone_deg", 0.0, 180.0, open_lo=True)
         number("nudge_min_deg", 0.0, 180.0)
         number("takeover_s", 0.0, 60.0)
+        number("occlusion_penalty", 0.0, 1.0)
         for name in ("mask_during_move", "shared_autonomy"):
             if not isinstance(getattr(self, name), bool):
                 raise ConfigError(f"camera mode: {name} must be true or false, got {getattr(self, name)!r}")
@@ -90,14 +99,15 @@ class ModeConfig:
     @property
     def top_k(self) -> int:
         """How many views to ask the model for."""
-        return self.candidates if (self.alternatives > 0 or self.shared_autonomy) else 1
+        k = self.candidates if (self.alternatives > 0 or self.shared_autonomy) else 1
+        return max(k, OCCLUSION_VIEWS) if self.occlusion_penalty > 0 else k
 
 
 MODE_SETTINGS: dict[str, frozenset[str]] = {
     "manual": frozenset({"manual_speed_deg_s"}),
     "random": frozenset({"mask_during_move"}),
     "dynamic": frozenset({"dynamic_view"}),
-    "auto": frozenset({"mask_during_move", "alternatives", "min_separation_deg", "candidates"}),
+    "auto": frozenset({"mask_during_move", "alternatives", "min_separation_deg", "candidates", "occlusion_penalty"}),
     "assist": frozenset(
         {
             "mask_during_move",
@@ -109,6 +119,7 @@ MODE_SETTINGS: dict[str, frozenset[str]] = {
             "nudge_cone_deg",
             "nudge_min_deg",
             "takeover_s",
+            "occlusion_penalty",
         }
     ),
 }

@@ -35,10 +35,12 @@ def visible_fraction(
     camera: mujoco.MjvCamera,
     geoms: Collection[int],
     size: tuple[int, int] = OCCLUSION_SIZE,
+    hidden: Collection[int] = (),
 ) -> float:
     """The fraction in ``[0, 1]`` of the pixels of ``geoms`` (ids) that ``camera`` sees (see the module
     docstring); 0 when they are out of the frame. Frames of ``size`` (width, height), at most the
-    renderer's offscreen buffer."""
+    renderer's offscreen buffer. ``hidden``: geoms left out of the scene (they hide nothing; e.g. the
+    arm that carries a camera placed where that arm is not yet)."""
     ids = np.array(sorted({int(g) for g in geoms}), dtype=np.int32)
     if ids.size == 0:
         raise ConfigError("visible_fraction: name at least one geom of the target")
@@ -48,5 +50,6 @@ def visible_fraction(
     alone = int(np.isin(renderer.segment(data, camera, width, height, only=ids), ids).sum())
     if alone == 0:
         return 0.0
-    seen = int(np.isin(renderer.segment(data, camera, width, height), ids).sum())
+    drawn = None if not hidden else np.setdiff1d(np.arange(renderer.model.ngeom), np.asarray(list(hidden)))
+    seen = int(np.isin(renderer.segment(data, camera, width, height, only=drawn), ids).sum())
     return min(1.0, seen / alone)

@@ -107,6 +107,11 @@ class Rig:
 
     # -- layout -------------------------------------------------------------------------------
     @property
+    def camera_carrier_geoms(self) -> list[int]:
+        """The geoms that move with the camera (its arm's): none on the floating rig."""
+        return []
+
+    @property
     def reach(self) -> ViewReach | None:
         """The camera's reach beyond the feasible region's bounds: ``None``, since the floating
         rig's ideal camera takes every view of the region (the arms' rig has one)."""

@@ -78,6 +78,7 @@ class Workplace:
         self.width, self.height = int(width), int(height)
         self.region = region
         self._mjv_camera = mujoco.MjvCamera()
+        self._probe = mujoco.MjvCamera()  # a free camera for views the camera is not at (visible_from)
         self._arms: URRig | None = None
         if rig == "floating":
             self.rig = Rig(self.spec, self.width, self.height)
@@ -400,8 +401,20 @@ class Workplace:
         red cube while picking, the place target's cube or mark while placing), from segmentation
         frames of :data:`~telecam.sim.occlusion.OCCLUSION_SIZE` (:func:`~telecam.sim.occlusion.visible_fraction`):
         how much the arms, the gripper and the other cubes hide. Logged with every attempt (``meta.visible``)."""
+        return visible_fraction(self._frames(), self.rig.data, self._mjv_camera, self._target_geoms())
+
+    def visible_from(self, view: Viewpoint) -> float:
+        """The share in ``[0, 1]`` of the current target's pixels a camera at ``view`` about it would
+        see, the arms and cubes where they are now and the camera's own arm left out (it moves with
+        the camera): the camera modes' occlusion penalty (:attr:`telecam.camera.ModeConfig.occlusion_penalty`)."""
+        point_camera(self._probe, view, self.target().position)
+        hidden = self.rig.camera_carrier_geoms
+        return visible_fraction(self._frames(), self.rig.data, self._probe, self._target_geoms(), hidden=hidden)
+
+    def _target_geoms(self) -> list[int]:
+        """The geoms of the current target object (see :meth:`target`)."""
         body = self.rig.red if self._phase == "pick" or self.rig.place_body is None else self.rig.place_body
-        return visible_fraction(self._frames(), self.rig.data, self._mjv_camera, body_geoms(self.rig.model, body))
+        return body_geoms(self.rig.model, body)
 
     # -- video --------------------------------------------------------------------------------------------
     def render(self, width: int | None = None, height: int | None = None) -> NDArray[np.uint8]:

@@ -50,6 +50,7 @@ class StationConfig:
     ``session_ttl_s`` a detached session is kept for its tab to come back, ``randomize``
     (Study 2's random layouts), ``seed`` of the sessions' random generators,
     ``alternatives`` distinct views offered per request (``N`` steps through them; 0 = off),
+    ``occlusion_penalty`` (:class:`~telecam.camera.ModeConfig`'s: requested views that hide the target lose score),
     ``gripper_speed`` m/s and ``yaw_rate`` rad/s at full input, ``motion_frame`` the frame the
     gripper keys move in (one of :data:`~telecam.station.motion.MOTION_FRAMES`: ``view``, the
     paper's, or ``gravity``, W/S along world z).
@@ -114,6 +115,11 @@ class StationConfig:
     )
     max_sessions: int = field(default=4, metadata={"help": "browser tabs served at once"})
     alternatives: int = field(default=3, metadata={"help": "distinct views per request (N key)"})
+    occlusion_penalty: float = field(
+        default=0.0,
+        metadata={"help": "score a requested view loses per share of the target it hides (0-1; default 0: off)",
+                  "metavar": "P"},
+    )  # fmt: skip
     randomize: bool = field(default=False, metadata={"help": "random cube layouts at each trial (Study 2)"})
     seed: int = field(default=0, metadata={"help": "seed of the sessions' random generators (and a study's)"})
     motion_frame: str = field(
@@ -162,6 +168,7 @@ class StationConfig:
         if self.device not in DEVICES:
             raise UnknownChoiceError("station device", self.device, DEVICES)
         _number_in(self, "fps", 1.0, 120.0)
+        _number_in(self, "occlusion_penalty", 0.0, 1.0)
         _number_in(self, "video_budget_mb", 0.0, 1e7)
         _number_in(self, "session_ttl_s", 0.0, 86_400.0)
         _number_in(self, "gripper_speed", 1e-3, 0.25)

@@ -20,6 +20,7 @@ out as the task fixes them (or at random, ``randomize``). A study with people ha
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
@@ -113,7 +114,7 @@ class FreePlay:
         return task, mode
 
     def camera_settings(self, mode: str) -> ModeConfig:
-        return alternatives_settings(self.config.alternatives)
+        return replace(alternatives_settings(self.config.alternatives), occlusion_penalty=self.config.occlusion_penalty)
 
     def record_meta(self) -> dict[str, Any]:
         return {}

@@ -36,6 +36,11 @@ class ArmHandles:
             self.dof[name] = np.array([model.jnt_dofadr[j] for j in joints], dtype=np.intp)
             self.ctrl[name] = np.array(acts, dtype=np.intp)
         self.camera_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, ARM_CAMERA)
+        shoulder = int(model.jnt_bodyid[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, CAMERA_ARM.joints[0])])
+        self.camera_arm_geoms = [
+            int(g) for g in range(model.ngeom) if _descends(model, int(model.geom_bodyid[g]), shoulder)
+        ]
+        """The geoms of the camera arm's moving links (the shoulder's body and all below it)."""
 
     def place(self, data: mujoco.MjData, gripper: ArrayLike | None = None, camera: ArrayLike | None = None) -> None:
         """Put the arms at ``gripper`` / ``camera`` joint angles at rest, servos holding them."""
@@ -60,3 +65,12 @@ class ArmHandles:
         """Render through the camera on the UR10e's flange."""
         camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
         camera.fixedcamid = self.camera_id
+
+
+def _descends(model: mujoco.MjModel, body: int, ancestor: int) -> bool:
+    """Whether ``body`` is ``ancestor`` or lies below it in the kinematic tree."""
+    while body > 0:
+        if body == ancestor:
+            return True
+        body = int(model.body_parentid[body])
+    return ancestor == 0

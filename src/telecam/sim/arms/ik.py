@@ -10,6 +10,7 @@ The result is the joint targets of the servos. Poses are ``(4, 4)`` world transf
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -22,6 +23,8 @@ from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.sim.arms.layout import CONTROL_DT
 from telecam.sim.arms.mjcf import CAMERA_SITE
 from telecam.sim.arms.model import ArmsModel
+
+log = logging.getLogger("telecam.sim.arms")
 
 __all__ = ["COLLISION_PAIRS", "DualArmIK", "IKGains", "IKStep"]
 
@@ -140,6 +143,8 @@ class DualArmIK:
             ),
         ]
         self._gripper_on = self._camera_on = False
+        self.relaxed = 0
+        """Ticks whose program had no solution with every limit (:meth:`_relaxed`)."""
 
     def reset(self, gripper: ArrayLike, camera: ArrayLike) -> None:
         """Start from joint angles ``gripper`` and ``camera`` (6,) rad; they become the home posture
@@ -160,10 +165,14 @@ class DualArmIK:
                 task.set_target(mink.SE3.from_matrix(t))
 
     def step(self) -> IKStep:
-        """One tick: solve, integrate ``dt``, return the joint targets."""
+        """One tick: solve, integrate ``dt``, return the joint targets. A program with no solution
+        (the limits contradict each other) is solved again with less (:meth:`_relaxed`)."""
         c = self.configuration
         tasks = [self.gripper_task, self.camera_task, self.posture_task]
-        v = mink.solve_ik(c, tasks, self.dt, self.solver, damping=self.gains.damping, limits=self.limits)
+        try:
+            v = mink.solve_ik(c, tasks, self.dt, self.solver, damping=self.gains.damping, limits=self.limits)
+        except mink.NoSolutionFound:
+            v = self._relaxed(tasks)
         c.integrate_inplace(v, self.dt)
         q = c.q
         ig, ic = self.arms.qpos_index["gripper"], self.arms.qpos_index["camera"]
@@ -173,6 +182,28 @@ class DualArmIK:
             self._error(self.gripper_task, "tcp"),
             self._error(self.camera_task, CAMERA_SITE),
         )
+
+    def _relaxed(self, tasks: list[mink.Task]) -> FloatArray:
+        """The step when the full program has none: with the joints put back into their ranges (a
+        joint just outside one asks for a return faster than its speed limit allows), then without
+        the collision limit (the physics' contacts still keep the arms apart), else no motion.
+        Each use is counted in :attr:`relaxed` and logged."""
+        c, m = self.configuration, self.arms.model
+        self.relaxed += 1
+        if self.relaxed == 1 or self.relaxed % 1000 == 0:
+            log.warning("IK: no solution with every limit; relaxed (%d ticks so far)", self.relaxed)
+        lo, hi = m.jnt_range[:, 0], m.jnt_range[:, 1]
+        q = c.q.copy()
+        inside = np.clip(q, lo, hi)
+        if not np.array_equal(inside, q):
+            c.update(inside)
+        for limits in (self.limits, self.limits[:2]):
+            try:
+                return np.asarray(mink.solve_ik(c, tasks, self.dt, self.solver, damping=self.gains.damping,
+                                                limits=limits))  # fmt: skip
+            except mink.NoSolutionFound:
+                continue
+        return np.zeros(m.nv)
 
     def _error(self, task: mink.FrameTask, site: str) -> float:
         target = task.transform_target_to_world

@@ -49,6 +49,11 @@ class URRig(Rig):
         self._reach = ArmReach(lambda: self.arms.q(self.data, "gripper"))
 
     @property
+    def camera_carrier_geoms(self) -> list[int]:
+        """The geoms of the camera arm's moving links (from its shoulder on), which move with the camera."""
+        return self.arms.camera_arm_geoms
+
+    @property
     def reach(self) -> ArmReach:
         """The camera arm's reach, against the gripper arm where it is now (:class:`ArmReach`)."""
         return self._reach
@@ -92,7 +97,10 @@ class URRig(Rig):
         if at_once:
             now = self.arms.q(self.data, "camera")
             best = sols[int(np.argmin(np.abs(np.angle(np.exp(1j * (sols - now)))).sum(axis=1)))]
-            best = now + np.angle(np.exp(1j * (best - now)))  # the same posture, no whole turns
+            near = now + np.angle(np.exp(1j * (best - now)))  # the same posture, no whole turns...
+            arm, _ = self.solver.arm("camera")
+            inside = (near >= np.array(arm.lower)) & (near <= np.array(arm.upper))
+            best = np.where(inside, near, best)  # ...unless that leaves a joint's range
             self._set_both(self.arms.q(self.data, "gripper"), best, keep_gripper=True)
         return True
 
