@@ -1,7 +1,10 @@
-"""Fakes of the hardware: ur_rtde's two interfaces of one arm (recording every call), a video source."""
+"""Fakes of the hardware: ur_rtde's two interfaces of one arm (recording every call), a video source,
+the Robotiq gripper's socket."""
 
 from __future__ import annotations
 
+import socket
+import threading
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -200,3 +203,45 @@ class FakeVideo:
 
     def close(self) -> None:
         self.closed = True
+
+
+class FakeRobotiq:
+    """A Robotiq URCap's socket (the line protocol of :mod:`telecam.robots.robotiq`) on one end of a
+    socket pair, served by a thread; called as the gripper's ``connect``. ``fault``: the ``FLT`` it
+    reports; ``hang_up_after``: it closes the connection after this many commands."""
+
+    def __init__(self, fault: int = 0, hang_up_after: int | None = None) -> None:
+        self.fault = fault
+        self.hang_up_after = hang_up_after
+        self.commands: list[str] = []
+        self.vars = {"ACT": 0, "GTO": 0, "POS": 0, "SPE": 0, "FOR": 0, "STA": 0, "FLT": 0, "OBJ": 0}
+        self.address: tuple[str, int] | None = None
+
+    def __call__(self, address: tuple[str, int], timeout: float) -> socket.socket:
+        self.address = address
+        ours, theirs = socket.socketpair()
+        threading.Thread(target=self._serve, args=(theirs,), daemon=True).start()
+        return ours
+
+    def positions(self) -> list[int]:
+        """The ``POS`` of every move asked for, in order."""
+        return [int(c.split()[2]) for c in self.commands if c.startswith("SET POS")]
+
+    def _serve(self, sock: socket.socket) -> None:
+        with sock, sock.makefile("rwb") as f:
+            for raw in f:
+                line = raw.decode().strip()
+                self.commands.append(line)
+                if self.hang_up_after is not None and len(self.commands) > self.hang_up_after:
+                    return
+                words = line.split()
+                if words[0] == "SET":
+                    for k, v in zip(words[1::2], words[2::2], strict=True):
+                        self.vars[k] = int(v)
+                    if self.vars["ACT"] == 1:
+                        self.vars["STA"] = 3
+                    f.write(b"ack\n")
+                else:
+                    value = self.fault if words[1] == "FLT" else self.vars[words[1]]
+                    f.write(f"{words[1]} {value}\n".encode())
+                f.flush()

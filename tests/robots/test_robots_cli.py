@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from telecam.cli import main
-from tests.robots.fakes import FakeRTDE
+from tests.robots.fakes import FakeRobotiq, FakeRTDE
 
 UR = ["serve", "--robot", "ur", "--gripper-ip", "10.0.0.16", "--camera-ip", "10.0.0.10"]
 
@@ -68,10 +68,11 @@ def test_without_the_robots(capsys: pytest.CaptureFixture[str], monkeypatch, vid
 def test_the_fakes_connect_and_the_bridge_opens(video: str) -> None:
     from telecam.robots.config import RobotConfig, open_bridge
 
-    fake = FakeRTDE()
+    fake, fingers = FakeRTDE(), FakeRobotiq()
     config = RobotConfig("ur", "10.0.0.16", "10.0.0.10", video)
-    bridge = open_bridge(config, width=32, height=32, fps=10.0, connect=fake)
+    bridge = open_bridge(config, width=32, height=32, fps=10.0, connect=fake, fingers_connect=fingers)
     assert bridge is not None and sorted(fake.arms) == ["10.0.0.10", "10.0.0.16"]
+    assert fingers.address == ("10.0.0.16", 63352) and fingers.commands[:2] == ["GET STA", "SET ACT 1"]
     assert bridge.video is not None and bridge.video.read().image.shape == (32, 32, 3)
     bridge.close()
     assert all(("disconnect", ()) in arm.calls for arm in fake.arms.values())

@@ -28,15 +28,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from telecam.errors import RobotError
-from telecam.robots.interface import Robot, ServoTargets, VideoSource
+from telecam.robots.interface import Fingers, Robot, ServoTargets, VideoSource
 from telecam.robots.stream import ServoStream
 
 if TYPE_CHECKING:
     from telecam.sim import Workplace
 
-__all__ = ["STREAM_JOIN_S", "RobotBridge"]
+__all__ = ["FINGER_STEP_M", "STREAM_JOIN_S", "RobotBridge"]
 
 log = logging.getLogger("telecam.robots.bridge")
+FINGER_STEP_M: Final = 0.5e-3
+"""A change of the commanded finger gap below this (metres) is not sent (the 2F-85 resolves 85 mm in 255 steps)."""
 STREAM_JOIN_S: Final = 5.0
 """Longest wait for the stream thread to end, seconds: longer than a command may block in
 ur_rtde (3 s waiting for a controller ready for it). A thread still in a command after that is a
@@ -54,9 +56,13 @@ class RobotBridge:
     rig = "ur"
     """The workplace rig the bridge follows (the station builds its workplaces with it)."""
 
-    def __init__(self, robot: Robot, video: VideoSource | None = None, *, threaded: bool = True) -> None:
+    def __init__(
+        self, robot: Robot, video: VideoSource | None = None, *, fingers: Fingers | None = None, threaded: bool = True
+    ) -> None:
         self.robot = robot
         self.video = video
+        self.fingers = fingers
+        self._opening: float | None = None
         self.threaded = threaded
         self.stream = ServoStream(robot.limits, robot.rate_hz)
         self.sent = 0
@@ -79,6 +85,8 @@ class RobotBridge:
         self._raise_fault()
         joints = _joints(wp)
         self._guard(lambda: self.robot.move_to(ServoTargets(wp.time, joints["gripper"], joints["camera"])))
+        self._opening = None
+        self._follow_fingers(wp)
         with self._lock:
             self.stream.reset(wp.time, joints)
         if self.threaded:
@@ -91,6 +99,7 @@ class RobotBridge:
         periods up to ``wp.time`` are sent now). A bad sample is refused (``CommandError``); a fault
         since the last call raises ``RobotError``."""
         self._raise_fault()
+        self._follow_fingers(wp)
         with self._lock:
             self.stream.push(wp.time, _joints(wp))
         if not self.threaded:
@@ -116,8 +125,20 @@ class RobotBridge:
         try:
             self.robot.close()
         finally:
-            if self.video is not None:
-                self.video.close()
+            for part in (self.video, self.fingers):
+                if part is not None:
+                    with contextlib.suppress(Exception):
+                        part.close()
+
+    def _follow_fingers(self, wp: Workplace) -> None:
+        """The fingers are sent the workplace's commanded gap when it changed (from the station's thread)."""
+        if self.fingers is None:
+            return
+        opening = wp.finger_target()
+        if self._opening is None or abs(opening - self._opening) > FINGER_STEP_M:
+            fingers = self.fingers
+            self._guard(lambda: fingers.move(opening))
+            self._opening = opening
 
     # -- the stream ----------------------------------------------------------------------------------
     def _send(self) -> None:

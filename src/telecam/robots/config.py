@@ -9,17 +9,22 @@ first, the cheap check) and fails with one line naming what is missing.
 
 from __future__ import annotations
 
+import socket
 from dataclasses import dataclass, field
 from typing import Final
 
 from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.robots.bridge import RobotBridge
+from telecam.robots.robotiq import Connect as FingersConnect
+from telecam.robots.robotiq import RobotiqGripper
 from telecam.robots.ur import SERVO_MODES, Connect, URRobot
 
-__all__ = ["ROBOTS", "RobotConfig", "open_bridge"]
+__all__ = ["FINGERS", "ROBOTS", "RobotConfig", "open_bridge"]
 
 ROBOTS: Final = ("sim", "ur")
 """The robots the station runs on."""
+FINGERS: Final = ("robotiq", "none")
+"""What closes the fingers on the robots: a Robotiq 2F-85 (:mod:`telecam.robots.robotiq`), or nothing."""
 
 
 @dataclass(frozen=True)
@@ -49,12 +54,19 @@ class RobotConfig:
         default="joint",
         metadata={"help": "--robot ur: joint (servoJ, default) or pose (servoL)", "choices": SERVO_MODES},
     )
+    fingers: str = field(
+        default="robotiq",
+        metadata={"help": "--robot ur: robotiq (a Robotiq 2F-85 through its URCap on the gripper arm, default) "
+                  "or none (the fingers are not commanded)", "choices": FINGERS},
+    )  # fmt: skip
 
     def __post_init__(self) -> None:
         if self.robot not in ROBOTS:
             raise UnknownChoiceError("robot", self.robot, ROBOTS)
         if self.servo not in SERVO_MODES:
             raise UnknownChoiceError("servo mode", self.servo, SERVO_MODES)
+        if self.fingers not in FINGERS:
+            raise UnknownChoiceError("fingers", self.fingers, FINGERS)
         hardware = {"--gripper-ip": self.gripper_ip, "--camera-ip": self.camera_ip, "--video": self.video_device}
         if self.robot == "ur":
             missing = [flag for flag, value in hardware.items() if value is None or not str(value).strip()]
@@ -65,15 +77,23 @@ class RobotConfig:
         else:
             given = [flag for flag, value in hardware.items() if value is not None]
             given += ["--servo"] if self.servo != "joint" else []
+            given += ["--fingers"] if self.fingers != "robotiq" else []
             if given:
                 raise ConfigError(f"robot: {', '.join(given)} need --robot ur (the simulation has its own)")
 
 
 def open_bridge(
-    config: RobotConfig, *, width: int, height: int, fps: float, connect: Connect | None = None
+    config: RobotConfig,
+    *,
+    width: int,
+    height: int,
+    fps: float,
+    connect: Connect | None = None,
+    fingers_connect: FingersConnect | None = None,
 ) -> RobotBridge | None:
     """The bridge to the robot ``config`` names (``None`` for the simulation): the video
-    ``width`` x ``height`` at ``fps``; ``connect``: how an arm's RTDE interfaces are made (``None``: ur_rtde's)."""
+    ``width`` x ``height`` at ``fps``; ``connect``: how an arm's RTDE interfaces are made (``None``:
+    ur_rtde's); ``fingers_connect``: how the Robotiq's socket is opened (``None``: a TCP connection)."""
     if config.robot == "sim":
         return None
     from telecam.robots.video import AVVideo
@@ -85,4 +105,14 @@ def open_bridge(
     except BaseException:
         video.close()
         raise
-    return RobotBridge(robot, video)
+    fingers: RobotiqGripper | None = None
+    try:
+        if config.fingers == "robotiq":
+            fingers = RobotiqGripper(hosts["gripper"], connect=fingers_connect or socket.create_connection)
+            fingers.activate()
+    except BaseException:
+        for part in (fingers, robot, video):
+            if part is not None:
+                part.close()
+        raise
+    return RobotBridge(robot, video, fingers=fingers)

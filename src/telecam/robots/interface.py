@@ -26,6 +26,7 @@ from telecam.robots.limits import JointLimits
 
 __all__ = [
     "ARMS",
+    "Fingers",
     "Frame",
     "Robot",
     "RobotState",
@@ -158,6 +159,16 @@ class Frame:
 
     image: NDArray[np.uint8]
     t: float
+
+
+class Fingers(Protocol):
+    """The gripper's fingers on the robot (the Robotiq 2F-85: :class:`~telecam.robots.robotiq.RobotiqGripper`)."""
+
+    def move(self, opening: float) -> None:
+        """Request a finger gap of ``opening`` metres (no wait; a fault: ``RobotError``)."""
+        ...
+
+    def close(self) -> None: ...
 
 
 class VideoSource(Protocol):

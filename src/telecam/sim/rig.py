@@ -205,6 +205,10 @@ class Rig:
             raise ConfigError(f"finger opening must be in [0, {C.GRIPPER_STROKE}] m, got {opening!r}")
         self.data.ctrl[self._finger_ctrl] = opening / 2
 
+    def finger_target(self) -> float:
+        """The commanded distance between the finger pads, metres (:meth:`command_opening`)."""
+        return float(2.0 * self.data.ctrl[self._finger_ctrl])
+
     # -- reading ---------------------------------------------------------------------------------
     def gripper_pose(self) -> tuple[FloatArray, FloatArray]:
         """TCP position ``(3,)`` and orientation ``(4,)`` (a pure yaw) in the world."""

@@ -186,6 +186,10 @@ class Workplace:
         (``rig="ur"``, :class:`telecam.sim.arms.reach.ArmReach`), ``None`` on the floating rig."""
         return self.rig.reach
 
+    def finger_target(self) -> float:
+        """The fingers' commanded gap, metres (0 closed, ``GRIPPER_STROKE`` open): what a real gripper is sent."""
+        return self.rig.finger_target()
+
     def arm_joints(self) -> FloatArray:
         """The two arms' joint angles ``(12,)`` rad: the UR16e's six, then the UR10e's (``rig="ur"`` only)."""
         if self._arms is None:
