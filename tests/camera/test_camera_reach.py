@@ -120,3 +120,83 @@ def test_the_occlusion_penalty_puts_a_clear_view_first(start_view: Viewpoint, pr
     assert flown(0.5).degrees == pytest.approx([70.0, -30.0]) and predictor.calls[-1] == OCCLUSION_VIEWS
     with pytest.raises(ConfigError, match="occlusion_penalty"):
         ModeConfig(occlusion_penalty=1.5)
+
+
+def test_a_replanned_flight_that_never_tests_clean_stops_where_it_is() -> None:
+    """A re-plan from motion bends its route; when every shortened one still leaves the reach (here
+    the camera flies towards phi = 60 deg, beyond the reach's phi <= 20 deg), the camera stops where
+    it is instead of flying an untested route."""
+    from telecam.camera.modes import MAX_SHORTENINGS
+
+    @dataclass
+    class Band:
+        radii: tuple[float, ...] = (0.6,)
+        tests: int = 0
+
+        def reachable(self, view: Viewpoint, target: np.ndarray) -> bool:
+            self.tests += 1
+            theta, phi = view.degrees
+            return theta >= 45.0 and phi <= 20.0
+
+    cam = make_controller("random", rng=np.random.default_rng(0))
+    start = Viewpoint.from_degrees(50.0, -40.0)
+    cam.fly_to(start, Viewpoint.from_degrees(50.0, 60.0), 0.0)  # flying, no reach yet
+    reach = Band()
+    goal = cam.fly_to(start, Viewpoint.from_degrees(75.0, 60.0), 0.2, reach, TARGET)
+    assert cam.path is not None and cam.shortened and goal == cam.path.goal
+    step = np.radians(REACH_STEP_DEG)
+    assert cam.path.duration == 0.0 or all(reach.reachable(v, TARGET) for v in cam.path.waypoints(step))
+    assert reach.tests <= (MAX_SHORTENINGS + 1) * 25
+
+
+def _many_views(n: int = 64) -> FixedPredictor:
+    """``n`` views in a spiral over the region, scores falling with the rank."""
+    return FixedPredictor(
+        [(Viewpoint.from_degrees(35.0 + 40.0 * (i % 8) / 8, -40.0 + 125.0 * i / n), 1.0 - i / n) for i in range(n)]
+    )
+
+
+def test_alternatives_are_tested_against_the_reach_only_when_chosen(start_view: Viewpoint) -> None:
+    """Alternatives ask for 64 candidates; only the distinct ones chosen are tested (a few, not 64),
+    and every alternative offered is reachable."""
+    from telecam.camera.auto import AutoCamera
+    from telecam.camera.settings import ModeConfig
+
+    reach = PhiBelow(30.0)
+    cam = AutoCamera(_many_views(), config=ModeConfig(alternatives=3))
+    run = drive(cam, 5, start_view, request_once(reach))
+    assert run.ticks[0].event == "planned" and len(cam.alternatives) == 3
+    assert all(v.view.degrees[1] <= 30.0 + 1e-9 for v in cam.alternatives)
+    assert reach.tests < 64 // 4
+
+
+def test_an_unreachable_request_forgets_the_last_ones_alternatives(start_view: Viewpoint) -> None:
+    from telecam.camera.auto import AutoCamera
+    from telecam.camera.settings import ModeConfig
+
+    cam = AutoCamera(_many_views(), config=ModeConfig(alternatives=3))
+    run = drive(cam, 120, start_view, request_once(PhiBelow(180.0)))
+    assert len(cam.alternatives) == 3
+    run = drive(cam, 5, run.last, request_once(PhiBelow(-90.0)), t0=2.0)
+    assert run.ticks[0].event == "unreachable" and cam.alternatives == [] and cam.next_alternative() is None
+
+
+def test_a_predictor_of_the_papers_interface_still_serves(start_view: Viewpoint) -> None:
+    """A predictor without the ``reach`` keyword: asked without it on the ideal camera, and for many
+    candidates (alternatives) with a reach, which the mode then tests itself."""
+    from telecam.camera.auto import AutoCamera
+    from telecam.camera.settings import ModeConfig
+    from telecam.model.api import ScoredView
+
+    class Paper:
+        def predict(self, state, top_k=1):  # type: ignore[no-untyped-def]
+            v = Viewpoint.from_degrees(40.0, 60.0)
+            w = Viewpoint.from_degrees(60.0, -30.0)
+            return [
+                ScoredView(v, v.position(state.target.position), 0.9),
+                ScoredView(w, w.position(state.target.position), 0.5),
+            ][:top_k]
+
+    assert drive(AutoCamera(Paper()), 120, start_view, request_once(None)).last.degrees == pytest.approx([40.0, 60.0])
+    cam = AutoCamera(Paper(), config=ModeConfig(alternatives=2))
+    assert drive(cam, 120, start_view, request_once(PhiBelow(0.0))).last.degrees == pytest.approx([60.0, -30.0])

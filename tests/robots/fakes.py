@@ -214,7 +214,7 @@ class FakeRobotiq:
         self.fault = fault
         self.hang_up_after = hang_up_after
         self.commands: list[str] = []
-        self.vars = {"ACT": 0, "GTO": 0, "POS": 0, "SPE": 0, "FOR": 0, "STA": 0, "FLT": 0, "OBJ": 0}
+        self.vars = {"ACT": 0, "ATR": 0, "GTO": 0, "POS": 0, "SPE": 0, "FOR": 0, "STA": 1, "FLT": 0, "OBJ": 0}
         self.address: tuple[str, int] | None = None
 
     def __call__(self, address: tuple[str, int], timeout: float) -> socket.socket:
@@ -238,8 +238,7 @@ class FakeRobotiq:
                 if words[0] == "SET":
                     for k, v in zip(words[1::2], words[2::2], strict=True):
                         self.vars[k] = int(v)
-                    if self.vars["ACT"] == 1:
-                        self.vars["STA"] = 3
+                    self.vars["STA"] = 3 if self.vars["ACT"] == 1 else 0
                     f.write(b"ack\n")
                 else:
                     value = self.fault if words[1] == "FLT" else self.vars[words[1]]

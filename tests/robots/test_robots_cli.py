@@ -72,7 +72,12 @@ def test_the_fakes_connect_and_the_bridge_opens(video: str) -> None:
     config = RobotConfig("ur", "10.0.0.16", "10.0.0.10", video)
     bridge = open_bridge(config, width=32, height=32, fps=10.0, connect=fake, fingers_connect=fingers)
     assert bridge is not None and sorted(fake.arms) == ["10.0.0.10", "10.0.0.16"]
-    assert fingers.address == ("10.0.0.16", 63352) and fingers.commands[:2] == ["GET STA", "SET ACT 1"]
+    assert fingers.address == ("10.0.0.16", 63352) and fingers.commands[:4] == [
+        "GET STA",
+        "SET ACT 0 ATR 0",
+        "GET STA",
+        "SET ACT 1",
+    ]
     assert bridge.video is not None and bridge.video.read().image.shape == (32, 32, 3)
     bridge.close()
     assert all(("disconnect", ()) in arm.calls for arm in fake.arms.values())

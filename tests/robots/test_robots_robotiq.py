@@ -21,10 +21,13 @@ def test_activation_and_a_move_speak_the_urcaps_protocol() -> None:
     g.activate()
     g.move(0.0)
     assert fake.address == ("10.0.0.16", ROBOTIQ_PORT)
-    assert fake.commands == ["GET STA", "SET ACT 1", "GET STA", "SET POS 255 SPE 200 FOR 50 GTO 1", "GET FLT"]
+    assert fake.commands == [
+        "GET STA", "SET ACT 0 ATR 0", "GET STA", "SET ACT 1", "GET STA", "GET FLT",
+        "SET POS 255 SPE 200 FOR 50 GTO 1", "GET FLT",
+    ]  # fmt: skip
     assert g.position() == 255 and g.last == 255
     g.activate()  # active already: asked, not done again
-    assert fake.commands[-1] == "GET STA"
+    assert fake.commands[-2:] == ["GET STA", "GET FLT"]
     g.close()
     with pytest.raises(RobotError, match="is closed"):
         g.move(GRIPPER_STROKE)

@@ -71,16 +71,18 @@ def test_out_of_frame_is_zero_and_bad_ids_are_refused(make_workplace: Callable[.
         renderer.close()
 
 
-@pytest.mark.parametrize("rig", ["floating", "ur"])
+@pytest.mark.parametrize(("rig", "task"), [("floating", "top-place"), ("ur", "top-place"), ("ur", "side-place")])
 def test_every_attempt_logs_how_much_of_its_target_the_camera_saw(
-    rig: str, make_workplace: Callable[..., Workplace]
+    rig: str, task: str, make_workplace: Callable[..., Workplace]
 ) -> None:
+    """Each attempt's ``meta.visible``: the pick's of the red cube, the placement's of the place
+    target (a cube, or the table's mark in side-place), the carried cube not counted as hiding it."""
     from telecam.sim.scripted import pick_and_place
 
-    wp = make_workplace("top-place", rig=rig)
+    wp = make_workplace(task, rig=rig)
     pick_and_place(wp)
     records = [wp.record_attempt(a, f"a{i}") for i, a in enumerate(wp.attempts)]
-    assert [r.meta["sim_task"] for r in records] == ["top-place", "top-place"]
+    assert [r.meta["sim_task"] for r in records] == [task, task]
     for a, r in zip(wp.attempts, records, strict=True):
         assert a.visible is not None and 0.3 < a.visible <= 1.0 and r.meta["visible"] == round(a.visible, 6)
 
@@ -100,3 +102,23 @@ def test_a_view_not_taken_is_measured_where_the_camera_would_be(
     blocked, clear = wp.visible_from(view), wp.visible_from(Viewpoint.from_degrees(60.0, 80.0))
     assert blocked < 0.5 < clear and wp.camera_view == here
     assert wp.visible_from(here) == pytest.approx(wp.visible_fraction(), abs=0.05)
+
+
+def test_an_attempt_is_kept_without_its_measure_where_nothing_renders(
+    make_workplace: Callable[..., Workplace], monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
+) -> None:
+    from telecam.sim.scripted import pick_and_place
+
+    wp = make_workplace("top-place")
+
+    def no_gl() -> None:
+        raise ConfigError("rendering is disabled (MUJOCO_GL); set MUJOCO_GL=egl to render frames")
+
+    monkeypatch.setattr(wp, "_frames", no_gl)
+    pick_and_place(wp)
+    assert len(wp.attempts) == 2 and all(a.visible is None for a in wp.attempts)
+    assert "visible" not in wp.record_attempt(wp.attempts[0], "a").meta
+    assert [r.message for r in caplog.records].count(
+        "attempts carry no meta.visible: cannot render here (rendering is disabled (MUJOCO_GL); set MUJOCO_GL=egl "
+        "to render frames)"
+    ) == 1

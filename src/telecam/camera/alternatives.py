@@ -19,10 +19,11 @@ from collections.abc import Callable, Sequence
 from dataclasses import replace
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from telecam.errors import ConfigError
 from telecam.geometry.distance import angle_between
+from telecam.geometry.reach import ViewReach, reachable_radius
 from telecam.geometry.spherical import Viewpoint
 from telecam.model.api import ScoredView
 
@@ -30,6 +31,7 @@ __all__ = [
     "SCORE_EPS",
     "distinct_views",
     "penalize_occlusion",
+    "reachable_view",
     "relative_confidence",
     "tangent_direction",
     "view_in_direction",
@@ -39,8 +41,15 @@ SCORE_EPS = 1e-12
 """Scores are clipped into ``[SCORE_EPS, 1 - SCORE_EPS]`` before their log-odds are taken."""
 
 
-def distinct_views(views: Sequence[ScoredView], min_separation: float, limit: int | None = None) -> list[ScoredView]:
+def distinct_views(
+    views: Sequence[ScoredView],
+    min_separation: float,
+    limit: int | None = None,
+    admit: Callable[[ScoredView], ScoredView | None] | None = None,
+) -> list[ScoredView]:
     """The best views, best first, each at least ``min_separation`` radians from every better one kept.
+    ``admit``: asked of each view that would be kept, in turn (for example a robot's reach,
+    :func:`reachable_view`): the view to keep in its place, or ``None`` to pass it over.
 
     >>> vs = [ScoredView(Viewpoint.from_degrees(50, p), np.zeros(3), s) for p, s in [(0, .9), (5, .8), (40, .7)]]
     >>> [round(v.view.degrees[1], 6) for v in distinct_views(vs, np.radians(20))]
@@ -55,8 +64,26 @@ def distinct_views(views: Sequence[ScoredView], min_separation: float, limit: in
         if limit is not None and len(kept) >= limit:
             break
         if all(float(angle_between(v.view.direction, k.view.direction)) >= min_separation for k in kept):
-            kept.append(v)
+            chosen = v if admit is None else admit(v)
+            if chosen is not None:
+                kept.append(chosen)
     return kept
+
+
+def reachable_view(reach: ViewReach, target: NDArray[np.float64]) -> Callable[[ScoredView], ScoredView | None]:
+    """An ``admit`` for :func:`distinct_views`: a view the camera can take about ``target`` ``(3,)``,
+    at the radius of its band nearest the view's (:func:`~telecam.geometry.reach.reachable_radius`), or ``None``."""
+
+    def admit(v: ScoredView) -> ScoredView | None:
+        r = reachable_radius(reach, v.view.theta, v.view.phi, target, v.view.r)
+        if r is None:
+            return None
+        if r == v.view.r:
+            return v
+        view = Viewpoint(v.view.theta, v.view.phi, r)
+        return ScoredView(view, view.position(target), v.score)
+
+    return admit
 
 
 def penalize_occlusion(

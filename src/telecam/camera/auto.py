@@ -14,16 +14,12 @@ does when there is none, or when the input is held for ``takeover_s``).
 
 from __future__ import annotations
 
-import numpy as np
-from numpy.typing import NDArray
-
-from telecam.camera.alternatives import distinct_views, penalize_occlusion, view_in_direction
+from telecam.camera.alternatives import distinct_views, penalize_occlusion, reachable_view, view_in_direction
 from telecam.camera.context import CameraContext, CameraTick
 from telecam.camera.modes import FlightController, manual_step
 from telecam.camera.planner import PathPlanner
 from telecam.camera.settings import OCCLUSION_VIEWS, ModeConfig
 from telecam.errors import CommandError, ConfigError
-from telecam.geometry.reach import ViewReach
 from telecam.geometry.spherical import Viewpoint, rad
 from telecam.model.api import Predictor, ScoredView
 
@@ -50,7 +46,6 @@ class AutoCamera(FlightController):
         self._ranked: list[ScoredView] = []
         self._index = 0
         self._pending: str | None = None
-        self._reach: tuple[ViewReach, NDArray[np.float64]] | tuple[()] = ()
 
     @property
     def alternatives(self) -> list[ScoredView]:
@@ -68,7 +63,7 @@ class AutoCamera(FlightController):
 
     def reset(self) -> None:
         super().reset()
-        self._candidates, self._ranked, self._index, self._pending, self._reach = [], [], 0, None, ()
+        self._candidates, self._ranked, self._index, self._pending = [], [], 0, None
 
     def next_alternative(self) -> Viewpoint | None:
         """Fly to the next of the alternatives (cycling), from where the camera is after the last
@@ -77,27 +72,35 @@ class AutoCamera(FlightController):
             return None
         self._index = (self._index + 1) % len(self._ranked)
         self._pending = "alternative"
-        return self.fly_to(self._last_view, self._ranked[self._index].view, self._last_end, *self._reach)
+        reach, target = self._last_reach
+        return self.fly_to(self._last_view, self._ranked[self._index].view, self._last_end, reach, target)
 
     def _request(self, ctx: CameraContext) -> bool:
-        """Ask the model and fly to its best view; ``False`` when a robot's camera can reach none."""
+        """Ask the model and fly to its best view; ``False`` when a robot's camera can reach none.
+
+        With a reach and one view wanted, the model returns a reachable one. With many (alternatives,
+        shared autonomy: 64 candidates) it returns them untested, and each is tested only when it is
+        chosen (:func:`~telecam.camera.alternatives.distinct_views`' ``admit``): a few tests, not 64."""
         if ctx.state is None:
             raise CommandError(f"{self.name} camera: a view request needs ctx.state (the ManipulationState)")
-        self._reach = (ctx.reach, ctx.target) if ctx.reach is not None else ()
-        views = list(self.predictor.predict(ctx.state, top_k=self.config.top_k, reach=ctx.reach))
-        if not views and ctx.reach is not None:
-            return False
-        if not views:
+        self._candidates, self._ranked, self._index = [], [], 0
+        k, reach = self.config.top_k, ctx.reach
+        if reach is None or k > 1:
+            views = list(self.predictor.predict(ctx.state, top_k=k))
+        else:  # the keyword only with a reach: a predictor of the paper's interface works without one
+            views = list(self.predictor.predict(ctx.state, top_k=k, reach=reach))
+        if not views and reach is None:
             raise ConfigError(f"{self.name} camera: the predictor returned no view")
-        if self.config.occlusion_penalty > 0 and ctx.visibility is not None:
+        if views and self.config.occlusion_penalty > 0 and ctx.visibility is not None:
             views = penalize_occlusion(views, ctx.visibility, self.config.occlusion_penalty, OCCLUSION_VIEWS)
-        self._candidates = views
-        if self.config.alternatives > 0:
-            self._ranked = distinct_views(views, float(rad(self.config.min_separation_deg)), self.config.alternatives)
-        else:
-            self._ranked = [max(views, key=lambda v: v.score)]
-        self._index = 0
-        self.fly_to(ctx.view, self._ranked[0].view, ctx.time, *self._reach)
+        admit = None if reach is None or k == 1 else reachable_view(reach, ctx.target)
+        limit = self.config.alternatives if self.config.alternatives > 0 else 1
+        separation = float(rad(self.config.min_separation_deg)) if self.config.alternatives > 0 else 0.0
+        ranked = distinct_views(views, separation, limit, admit=admit)
+        if not ranked:
+            return False
+        self._candidates, self._ranked = views, ranked
+        self.fly_to(ctx.view, self._ranked[0].view, ctx.time, ctx.reach, ctx.target)
         return True
 
     def _requested(self, ctx: CameraContext) -> str | None:
@@ -158,6 +161,6 @@ class AssistCamera(AutoCamera):
         pick = view_in_direction(here, self._candidates, ctx.trackpad, cone=cone, min_step=step)
         if pick is None:
             return False
-        self.fly_to(here, pick.view, ctx.time, *self._reach)
+        self.fly_to(here, pick.view, ctx.time, ctx.reach, ctx.target)
         self._index = next((i for i, r in enumerate(self._ranked) if r is pick), self._index)
         return True

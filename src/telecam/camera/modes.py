@@ -76,6 +76,8 @@ class CameraController(ABC):
         self.log = CameraLog(self.name)
         self._last_end: float | None = None
         self._last_view: Viewpoint | None = None
+        self._last_reach: tuple[ViewReach | None, NDArray[np.float64] | None] = (None, None)
+        """The last tick's reach and target (for a flight begun between ticks: the next alternative)."""
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.planner.config!r}, {self.config!r})"
@@ -101,13 +103,14 @@ class CameraController(ABC):
             raise CommandError(f"{self.name} camera: dt must be finite seconds > 0, got {dt!r}")
         tick = self._step(ctx, float(dt))
         self.log.append(ctx, dt, tick)
-        self._last_end, self._last_view = ctx.time + dt, tick.view
+        self._last_end, self._last_view, self._last_reach = ctx.time + dt, tick.view, (ctx.reach, ctx.target)
         return tick
 
     def reset(self) -> None:
         """Forget the trial: the log, any move under way."""
         self.log.clear()
         self._last_end = self._last_view = None
+        self._last_reach = (None, None)
 
     @abstractmethod
     def _step(self, ctx: CameraContext, dt: float) -> CameraTick: ...
@@ -214,7 +217,7 @@ class FlightController(CameraController):
         end at the last one it can (:attr:`shortened` says so; it stays where it is when not even
         the first step is reachable)."""
         self.shortened = False
-        for _ in range(MAX_SHORTENINGS + 1):
+        for attempt in range(MAX_SHORTENINGS + 1):
             if self._path is not None and self.flying(now):
                 path = self.planner.replan(self._path, now - self._t0, goal)
             else:
@@ -226,7 +229,7 @@ class FlightController(CameraController):
             if k == len(views):
                 break
             self.shortened = True
-            if k == 0:
+            if k == 0 or attempt == MAX_SHORTENINGS:  # nothing reachable, or no clean flight found: stay
                 path = CameraPath.hold(path.state(0.0)[0], self.region)
                 break
             goal = views[k - 1]

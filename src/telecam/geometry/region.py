@@ -57,6 +57,16 @@ class FeasibleRegion:
         b = rad([self.theta_min, self.theta_max, self.phi_min, self.phi_max])
         return float(b[0]), float(b[1]), float(b[2]), float(b[3])
 
+    @property
+    def band_radii(self) -> tuple[float, ...]:
+        """The radius band's edges and centre, metres: where a robot's reach is tested.
+
+        >>> FeasibleRegion().band_radii
+        (0.5, 0.6, 0.7)
+        """
+        r, tol = self.radius, self.radius_tolerance
+        return (r,) if tol == 0 else (round(r - tol, 12), r, round(r + tol, 12))
+
     def contains(self, theta: ArrayLike, phi: ArrayLike, tol: float = 1e-9) -> NDArray[np.bool_]:
         """Whether the angles (radians) lie in the region (radius not checked).
 

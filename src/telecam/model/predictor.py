@@ -30,8 +30,8 @@ __all__ = ["MAX_REACH_TESTS", "SEARCHES", "ViewpointPredictor"]
 
 MAX_REACH_TESTS = 48
 """How many ranked candidates :meth:`ViewpointPredictor.predict` tests against a camera's reach at
-most (about 1 ms each on the two-arm workplace): a request whose best 48 views are all out of reach
-gets none."""
+most, each at up to every radius of the band (about 1 ms a radius on the two-arm workplace): a
+request whose best 48 views are all out of reach gets none."""
 
 
 class ViewpointPredictor:
@@ -242,8 +242,8 @@ class ViewpointPredictor:
         """The first ``top_k`` reachable of the search's ``best``, then of the other scored candidates
         ``idx`` by their logits ``zs``: their indices, logits and reachable radii."""
         logit = dict(zip(idx.tolist(), zs.tolist(), strict=True))
-        rest = [int(i) for i in idx[np.argsort(-zs, kind="stable")] if int(i) not in set(best.tolist())]
-        ranked = list(dict.fromkeys([*best.tolist(), *rest]))[:MAX_REACH_TESTS]
+        by_score = idx[np.argsort(-zs, kind="stable")].tolist()
+        ranked = list(dict.fromkeys([*best.tolist(), *by_score]))[:MAX_REACH_TESTS]
         found: list[tuple[int, float]] = []
         for i in ranked:
             radius = reachable_radius(reach, float(self.candidates.theta[i]), float(self.candidates.phi[i]), target,

@@ -9,6 +9,7 @@ first, the cheap check) and fails with one line naming what is missing.
 
 from __future__ import annotations
 
+import contextlib
 import socket
 from dataclasses import dataclass, field
 from typing import Final
@@ -113,6 +114,7 @@ def open_bridge(
     except BaseException:
         for part in (fingers, robot, video):
             if part is not None:
-                part.close()
+                with contextlib.suppress(Exception):  # the first error is the one to tell
+                    part.close()
         raise
     return RobotBridge(robot, video, fingers=fingers)

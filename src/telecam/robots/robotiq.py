@@ -1,8 +1,9 @@
 """The Robotiq 2F-85 on the UR16e's flange, through its URCap's socket (port 63352 of the arm's controller).
 
 The Robotiq URCap serves a line protocol of ASCII commands, one per line: ``SET VAR n [VAR n ...]``,
-answered ``ack``, and ``GET VAR``, answered ``VAR n``. The variables used here: ``ACT`` (1: activate),
-``GTO`` (1: go to the requested position), ``POS`` (the requested position, 0 open ... 255 closed),
+answered ``ack``, and ``GET VAR``, answered ``VAR n``. The variables used here: ``ACT`` (1:
+activate), ``ATR`` (0: no automatic release), ``GTO`` (1: go to the requested position), ``POS``
+(the requested position, 0 open ... 255 closed),
 ``SPE`` and ``FOR`` (speed and force, 0-255), ``STA`` (3: activated), ``FLT`` (a fault code, 0:
 none). The finger gap of the workplace (metres, ``0`` closed to :data:`telecam.sim.constants.GRIPPER_STROKE`
 open, 85 mm) maps linearly onto ``POS``: :func:`position_of`.
@@ -73,24 +74,22 @@ class RobotiqGripper:
         self._buffer = b""
 
     def activate(self, timeout_s: float = ACTIVATE_TIMEOUT_S) -> None:
-        """Activate the gripper unless it is (``STA`` 3), and wait for it."""
-        if self._get("STA") == 3:
-            return
-        self._set(("ACT", 1))
-        deadline = time.monotonic() + timeout_s
-        while self._get("STA") != 3:
-            if time.monotonic() > deadline:
-                raise RobotError(f"robot: {self.where} did not activate in {timeout_s:g} s")
-            time.sleep(POLL_S)
+        """Activate the gripper unless it is (``STA`` 3): reset it first (``ACT`` 0, ``ATR`` 0, until
+        ``STA`` 0), then ``ACT`` 1 and wait for ``STA`` 3, as the URCap's example does; then check ``FLT``."""
+        if self._get("STA") != 3:
+            deadline = time.monotonic() + timeout_s
+            self._set(("ACT", 0), ("ATR", 0))
+            self._wait("STA", 0, deadline, "reset")
+            self._set(("ACT", 1))
+            self._wait("STA", 3, deadline, "activate")
+        self._check_fault()
 
     def move(self, opening: float) -> None:
         """Request the finger gap ``opening`` metres (it moves meanwhile; no wait). A fault is raised."""
         pos = position_of(opening)
         self._set(("POS", pos), ("SPE", self.speed), ("FOR", self.force), ("GTO", 1))
         self.last = pos
-        fault = self._get("FLT")
-        if fault != 0:
-            raise RobotError(f"robot: {self.where} reports fault {fault:02d}; both arms stopped")
+        self._check_fault()
 
     def position(self) -> int:
         """The fingers' position now, 0 open ... 255 closed."""
@@ -100,6 +99,17 @@ class RobotiqGripper:
         if self._sock is not None:
             sock, self._sock = self._sock, None
             sock.close()
+
+    def _check_fault(self) -> None:
+        fault = self._get("FLT")
+        if fault != 0:
+            raise RobotError(f"robot: {self.where} reports fault {fault:02d}; both arms stopped")
+
+    def _wait(self, var: str, value: int, deadline: float, what: str) -> None:
+        while self._get(var) != value:
+            if time.monotonic() > deadline:
+                raise RobotError(f"robot: {self.where} did not {what} (no {var} {value}) in time")
+            time.sleep(POLL_S)
 
     # -- the protocol ------------------------------------------------------------------------------
     def _set(self, *pairs: tuple[str, int]) -> None:

@@ -18,7 +18,7 @@ import numpy as np
 from telecam.errors import ConfigError
 from telecam.sim.render import FrameRenderer
 
-__all__ = ["OCCLUSION_SIZE", "body_geoms", "visible_fraction"]
+__all__ = ["OCCLUSION_SIZE", "body_geoms", "target_geoms", "visible_fraction"]
 
 OCCLUSION_SIZE = (320, 180)
 """Frame size (width, height) of the occlusion measure, pixels."""
@@ -27,6 +27,15 @@ OCCLUSION_SIZE = (320, 180)
 def body_geoms(model: mujoco.MjModel, body: int) -> list[int]:
     """The ids of the geoms of ``body``."""
     return [int(g) for g in np.flatnonzero(model.geom_bodyid == body)]
+
+
+def target_geoms(model: mujoco.MjModel, red: int, place: int | None) -> tuple[list[int], list[int]]:
+    """The target's geoms and those that do not count as hiding it, by body id: the red cube
+    ``red`` while picking (``place`` is ``None``); the place target's body ``place`` while placing,
+    the carried red cube left out (it covers the target at every release)."""
+    if place is None:
+        return body_geoms(model, red), []
+    return body_geoms(model, place), body_geoms(model, red)
 
 
 def visible_fraction(

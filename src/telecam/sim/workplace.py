@@ -20,6 +20,7 @@ attempts, :mod:`~telecam.sim.attempt`; the pick rule, :mod:`~telecam.sim.grasp`;
 
 from __future__ import annotations
 
+import logging
 from typing import TYPE_CHECKING, Any, Literal, cast
 
 import mujoco
@@ -37,7 +38,7 @@ from telecam.sim.attempt import AttemptRecorder, FinishedAttempt, GraspEvent, Pi
 from telecam.sim.commands import CameraCommand, GripperCommand, as_vector, check_dt
 from telecam.sim.grasp import GraspWatch
 from telecam.sim.measures import TrialResult, placement_iou
-from telecam.sim.occlusion import body_geoms, visible_fraction
+from telecam.sim.occlusion import target_geoms, visible_fraction
 from telecam.sim.render import FrameRenderer
 from telecam.sim.rig import Rig
 from telecam.sim.scene import check_rig
@@ -48,6 +49,8 @@ if TYPE_CHECKING:
     from telecam.sim.arms.rig import URRig
 
 __all__ = ["Phase", "Workplace"]
+
+log = logging.getLogger("telecam.sim")
 
 Phase = Literal["pick", "lift", "place", "done"]
 FloatArray = NDArray[np.float64]
@@ -79,13 +82,14 @@ class Workplace:
         self.region = region
         self._mjv_camera = mujoco.MjvCamera()
         self._probe = mujoco.MjvCamera()  # a free camera for views the camera is not at (visible_from)
+        self._unmeasured = False
         self._arms: URRig | None = None
         if rig == "floating":
             self.rig = Rig(self.spec, self.width, self.height)
         else:
             from telecam.sim.arms.rig import URRig  # mink is imported only for the arms
 
-            self.rig = self._arms = URRig(self.spec, self.width, self.height)
+            self.rig = self._arms = URRig(self.spec, self.width, self.height, region.band_radii)
             self._arms.arms.use_arm_camera(self._mjv_camera)
         self._renderer: FrameRenderer | None = None
         self.attempts: list[FinishedAttempt] = []
@@ -333,7 +337,7 @@ class Workplace:
         if self._phase != "pick":
             raise CommandError("close the gripper: it already holds the red cube; open_gripper() places it")
         self.end_gripper_hold()
-        before, t0, visible = self.manipulation_state(), self.time, self.visible_fraction()
+        before, t0, visible = self.manipulation_state(), self.time, self._visible_at_action()
         self.rig.set_fingers(open_=False)
         self.rig.advance(C.GRIPPER_CLOSE_S)
         missed = not self.rig.pads_touch_red()
@@ -368,7 +372,7 @@ class Workplace:
             self._finish()
             self.attempts.append(attempt)
             return attempt
-        before, t0, visible = self.manipulation_state(), self.time, self.visible_fraction()
+        before, t0, visible = self.manipulation_state(), self.time, self._visible_at_action()
         self.rig.set_fingers(open_=True)
         self.rig.advance(C.RELEASE_SETTLE_S)
         self._iou = self.iou()
@@ -402,23 +406,36 @@ class Workplace:
 
     def visible_fraction(self) -> float:
         """The share in ``[0, 1]`` of the current target's pixels that the camera sees now (the
-        red cube while picking, the place target's cube or mark while placing), from segmentation
-        frames of :data:`~telecam.sim.occlusion.OCCLUSION_SIZE` (:func:`~telecam.sim.occlusion.visible_fraction`):
-        how much the arms, the gripper and the other cubes hide. Logged with every attempt (``meta.visible``)."""
-        return visible_fraction(self._frames(), self.rig.data, self._mjv_camera, self._target_geoms())
+        red cube while picking, the place target's cube or mark while placing, the carried cube left
+        out), from segmentation frames of :data:`~telecam.sim.occlusion.OCCLUSION_SIZE` (at most the
+        workplace's frame size; :func:`~telecam.sim.occlusion.visible_fraction`): how much the arms,
+        the gripper and the other cubes hide. Logged with every attempt (``meta.visible``)."""
+        target, hidden = self._occlusion_geoms()
+        return visible_fraction(self._frames(), self.rig.data, self._mjv_camera, target, hidden=hidden)
 
     def visible_from(self, view: Viewpoint) -> float:
-        """The share in ``[0, 1]`` of the current target's pixels a camera at ``view`` about it would
-        see, the arms and cubes where they are now and the camera's own arm left out (it moves with
-        the camera): the camera modes' occlusion penalty (:attr:`telecam.camera.ModeConfig.occlusion_penalty`)."""
+        """:meth:`visible_fraction` for a camera at ``view`` about the target, the arms and cubes where
+        they are now and the camera's own arm left out (it moves with the camera): the camera modes'
+        occlusion penalty (:attr:`telecam.camera.ModeConfig.occlusion_penalty`)."""
         point_camera(self._probe, view, self.target().position)
-        hidden = self.rig.camera_carrier_geoms
-        return visible_fraction(self._frames(), self.rig.data, self._probe, self._target_geoms(), hidden=hidden)
+        target, hidden = self._occlusion_geoms()
+        hidden += self.rig.camera_carrier_geoms
+        return visible_fraction(self._frames(), self.rig.data, self._probe, target, hidden=hidden)
 
-    def _target_geoms(self) -> list[int]:
-        """The geoms of the current target object (see :meth:`target`)."""
-        body = self.rig.red if self._phase == "pick" or self.rig.place_body is None else self.rig.place_body
-        return body_geoms(self.rig.model, body)
+    def _occlusion_geoms(self) -> tuple[list[int], list[int]]:
+        placing = self._phase != "pick" and self.rig.place_body is not None
+        return target_geoms(self.rig.model, self.rig.red, self.rig.place_body if placing else None)
+
+    def _visible_at_action(self) -> float | None:
+        """:meth:`visible_fraction` for the attempt of a final action; ``None`` (logged once) where
+        this machine cannot render (``MUJOCO_GL`` off, no EGL): the attempt is kept without it."""
+        try:
+            return self.visible_fraction()
+        except (ConfigError, mujoco.FatalError) as e:
+            if not self._unmeasured:
+                log.warning("attempts carry no meta.visible: cannot render here (%s)", e)
+            self._unmeasured = True
+            return None
 
     # -- video --------------------------------------------------------------------------------------------
     def render(self, width: int | None = None, height: int | None = None) -> NDArray[np.uint8]:

@@ -40,7 +40,7 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
-DEFAULT_RADII = (0.5, 0.6, 0.7)
+DEFAULT_RADII = DEFAULT_REGION.band_radii
 """Radii, metres, at which the band ``r = 0.6 +- 0.1`` m is tested."""
 
 
@@ -146,8 +146,8 @@ def region_grid(region: FeasibleRegion = DEFAULT_REGION, step_deg: float = 5.0) 
 class ArmReach:
     """The camera arm's reach in a live two-arm workplace (a :class:`telecam.geometry.reach.ViewReach`):
     each view is solved in closed form against the gripper arm where it is now (``gripper_q()``,
-    joint angles ``(6,)`` rad), with no cache, since that arm moves; about 0.3 ms a reachable view
-    and 1.6 ms an unreachable one on a 2-core AMD EPYC. ``radii``: the band it tests (metres)."""
+    joint angles ``(6,)`` rad), with no cache, since that arm moves (about 1 ms a view, docs/sim.md).
+    ``radii``: the band it tests (metres)."""
 
     def __init__(
         self,

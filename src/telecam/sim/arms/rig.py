@@ -20,7 +20,7 @@ from telecam.sim.arms.handles import ArmHandles
 from telecam.sim.arms.ik import DualArmIK
 from telecam.sim.arms.layout import CONTROL_DT, JOINT_KP, JOINT_KV
 from telecam.sim.arms.model import ArmsModel, camera_pose, tcp_pose
-from telecam.sim.arms.reach import ArmReach, feasible_solutions, start_postures
+from telecam.sim.arms.reach import DEFAULT_RADII, ArmReach, feasible_solutions, start_postures
 from telecam.sim.rig import Rig
 from telecam.sim.tasks import TaskSpec
 
@@ -32,11 +32,18 @@ _LEAD = np.array(JOINT_KV) / np.array(JOINT_KP)
 
 
 class URRig(Rig):
-    """The two-arm workplace's physics for ``spec`` (see the module docstring)."""
+    """The two-arm workplace's physics for ``spec`` (see the module docstring); its camera's reach is
+    tested at ``radii`` (metres: the feasible region's band)."""
 
     rig = "ur"
 
-    def __init__(self, spec: TaskSpec, width: int = C.DEFAULT_WIDTH, height: int = C.DEFAULT_HEIGHT) -> None:
+    def __init__(
+        self,
+        spec: TaskSpec,
+        width: int = C.DEFAULT_WIDTH,
+        height: int = C.DEFAULT_HEIGHT,
+        radii: tuple[float, ...] = DEFAULT_RADII,
+    ) -> None:
         super().__init__(spec, width, height)  # compiles the "ur" scene; lays nothing out yet
         self.arms = ArmHandles(self.model)
         self.solver = ArmsModel()
@@ -46,7 +53,7 @@ class URRig(Rig):
         self._last_tick = -1
         self._targets = {"gripper": np.zeros(6), "camera": np.zeros(6)}
         self._speeds = {"gripper": np.zeros(6), "camera": np.zeros(6)}
-        self._reach = ArmReach(lambda: self.arms.q(self.data, "gripper"))
+        self._reach = ArmReach(lambda: self.arms.q(self.data, "gripper"), radii)
 
     @property
     def camera_carrier_geoms(self) -> list[int]:
