@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from telecam.cli import main
+from telecam.errors import ConfigError
 from tests.robots.fakes import FakeRobotiq, FakeRTDE
 
 UR = ["serve", "--robot", "ur", "--gripper-ip", "10.0.0.16", "--camera-ip", "10.0.0.10"]
@@ -102,3 +103,20 @@ def test_the_recording_flag_and_the_camera_device_are_different_settings() -> No
     args = p.parse_args(["--robot", "ur", "--gripper-ip", "A", "--camera-ip", "B", "--video", "/dev/video0"])
     assert RobotConfig(**config_kwargs(RobotConfig, args)).video_device == "/dev/video0"
     assert StationConfig(**config_kwargs(StationConfig, args)).video is True
+
+
+def test_the_robots_need_the_two_arm_workplace(capsys: pytest.CaptureFixture[str], video: str) -> None:
+    err = _error(capsys, [*UR, "--video", video, "--rig", "floating"])
+    assert "station: --robot ur drives the two arms; it needs --rig ur, got --rig floating" in err
+
+
+def test_without_fingers_nothing_is_sent_to_a_gripper(video: str) -> None:
+    from telecam.robots.config import RobotConfig, open_bridge
+
+    fingers = FakeRobotiq()
+    config = RobotConfig("ur", "10.0.0.16", "10.0.0.10", video, fingers="none")
+    bridge = open_bridge(config, width=32, height=32, fps=10.0, connect=FakeRTDE(), fingers_connect=fingers)
+    assert bridge is not None and bridge.fingers is None and fingers.commands == []
+    bridge.close()
+    with pytest.raises(ConfigError, match="--fingers need --robot ur"):
+        RobotConfig(fingers="none")

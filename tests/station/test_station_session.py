@@ -198,3 +198,49 @@ def test_the_camera_link_takes_one_settings_object_and_each_mode_its_own_fields(
     assert manual.controller.config.manual_speed_deg_s == 30.0 and not manual.controller.config.mask_during_move
     random = link("random", masked)
     assert random.controller.config.mask_during_move and random.controller.config.alternatives == 0
+
+
+class _Strip:
+    """A toy reach: every view but those with ``lo < phi < hi`` (degrees)."""
+
+    radii = (0.5, 0.6, 0.7)
+
+    def __init__(self, lo: float, hi: float) -> None:
+        self.lo, self.hi = lo, hi
+
+    def reachable(self, view: Viewpoint, target: np.ndarray) -> bool:
+        return not self.lo < view.degrees[1] < self.hi
+
+
+@pytest.mark.parametrize(
+    ("strip", "told"),
+    [
+        ((30.0, 50.0), "the camera arm cannot reach further: the flight ends at the last view it can take"),
+        ((-180.0, 180.0), "view request: the camera arm can reach none of the model's best views"),
+    ],
+)
+def test_the_page_is_told_when_the_camera_arm_cuts_a_flight_short_or_reaches_no_view(
+    strip: tuple[float, float], told: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """On the two-arm workplace (the station's default): a flight from phi 20 to the model's view at
+    phi 70 across an unreachable strip ends short of it, and a request with nothing in reach is refused."""
+    from telecam.sim import Workplace
+    from telecam.station.protocol import Request
+
+    monkeypatch.setattr(Workplace, "reach", property(lambda self: _Strip(*strip)))
+    with Harness() as h:
+        assert h.config.rig == "ur" and h.session.wp.rig.rig == "ur"
+        h.session.submit(Request(1))
+        h.run(1.5)
+        texts = [m.get("text") for m in h.of_type("notice")] + [m.get("reason") for m in h.of_type("rejected")]
+        assert told in texts
+        phi = h.session.wp.camera_view.degrees[1]
+        assert (20.0 < phi <= 30.0 + 1e-6) if strip == (30.0, 50.0) else phi == pytest.approx(20.0)
+
+
+def test_the_occlusion_penalty_reaches_the_camera_mode() -> None:
+    from telecam.station.rules import FreePlay
+
+    with Harness(occlusion_penalty=0.4) as h:
+        assert FreePlay(h.config).camera_settings("assist").occlusion_penalty == 0.4
+        assert h.session.camera.controller.config.occlusion_penalty == 0.4

@@ -41,6 +41,18 @@ def test_demonstrations_become_records_of_their_participant() -> None:
     assert len({r["layout_seed"] for r in result.rows}) == 2
 
 
+def test_the_study_runs_on_the_rig_it_is_given_and_says_which() -> None:
+    """``telecam study --rig ur``: every trial on the two-arm workplace; the result names the rig."""
+    from telecam.study.simulated.sessions import _Worker
+
+    design = make_design("study1", participants=1, trials=1, modes=("random",), tasks=("top-place",))
+    run = run_study(PipelineConfig(design, rig="ur"))
+    assert run.result["rig"] == "ur" and len(run.rows) == 1
+    assert _Worker(None).workplace("top-place", "ur").rig.rig == "ur"
+    with pytest.raises(ConfigError, match="unknown rig 'arms'; choose one of: floating, ur"):
+        PipelineConfig(design, rig="arms")
+
+
 @pytest.mark.slow
 def test_the_worker_count_does_not_change_the_results() -> None:
     one = run_jobs(study_jobs(), workers=1)
