@@ -14,7 +14,7 @@ import simplejpeg
 from telecam.cli import main
 from telecam.data.jsonl import read_sequences
 from telecam.data.sqlite import SequenceStore
-from telecam.data.video import recorded_video
+from telecam.data.video import COMMAND_NAMES, recorded_video
 from telecam.export.video import IMAGE_KEY, VIDEO_PATH
 from tests.station.station_helpers import record_attempts
 
@@ -27,7 +27,7 @@ TICKS = [6 + (7 * i) % 23 for i in range(N)]
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("rec")
-    records, shown, _, _ = record_attempts(tmp, attempts=N, ticks=TICKS)
+    records, shown, _, _ = record_attempts(tmp, attempts=N, ticks=TICKS, nudge=True)
     with SequenceStore(tmp / "s.db") as store:
         for r in records:
             store.add(r)
@@ -42,6 +42,7 @@ def test_an_export_reads_the_recorded_frames(recorded, capsys) -> None:
     info = json.loads((out / "meta/info.json").read_text())
     assert info["video_path"] == VIDEO_PATH and info["fps"] == 30
     assert info["features"][IMAGE_KEY]["dtype"] == "video" and info["features"][IMAGE_KEY]["shape"] == [36, 64, 3]
+    assert info["features"]["action"]["names"][5:] == ["command." + c for c in COMMAND_NAMES]
     counts = [len(f) for f in shown]
     assert len(set(counts)) > 10  # episodes of many lengths
     assert info["total_frames"] == sum(counts)
@@ -63,6 +64,7 @@ def test_an_export_reads_the_recorded_frames(recorded, capsys) -> None:
     originals = [simplejpeg.decode_jpeg(j, colorspace="RGB") for f in shown for _, j in f]
     error = np.mean([np.abs(a.astype(int) - b.astype(int)).mean() for a, b in zip(decoded, originals, strict=True)])
     assert error < 6.0  # the same pictures, through H.264
+    held = 0.0
     for i, record in enumerate(records):
         video = recorded_video(record, tmp)
         assert video is not None
@@ -70,7 +72,12 @@ def test_an_export_reads_the_recorded_frames(recorded, capsys) -> None:
         state = np.stack(rows["observation.state"].to_numpy())
         assert np.allclose(state[:, :8], video.table.array("gripper"), atol=1e-6)  # the poses at each frame
         assert np.allclose(state[:, 8:11], video.table.array("camera"), atol=1e-6)
+        action = np.stack(rows["action"].to_numpy())
+        commands = video.table.array("command")
+        assert np.allclose(action[:, 5:], commands[np.minimum(np.arange(len(rows)) + 1, len(rows) - 1)], atol=1e-6)
+        held += float(np.abs(commands).sum())
         assert rows["timestamp"].to_numpy() == pytest.approx(np.arange(len(rows)) / 30, abs=1e-6)
+    assert held > 0  # the operator's inputs are in the actions, not zeros
 
 
 def test_a_record_without_video_exports_the_rows_as_before(recorded, capsys) -> None:

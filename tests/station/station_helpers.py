@@ -17,7 +17,7 @@ from telecam.geometry.reach import ViewReach
 from telecam.lifecycle.serving import ServingModel
 from telecam.model.api import ScoredView
 from telecam.station.config import StationConfig
-from telecam.station.protocol import Request, Reset, Toggle, unpack_frame
+from telecam.station.protocol import CameraInput, Control, Message, Request, Reset, Toggle, unpack_frame
 from telecam.station.runner import SessionRunner
 from telecam.station.session import Session
 from telecam.station.streaming import LatestFrame, Outbox
@@ -148,13 +148,19 @@ the station's pacer, at least half a period apart, never makes; a test ticking f
 
 
 def record_attempts(
-    folder: Path, attempts: int = 2, *, budget_mb: float = 100.0, ticks: int | Sequence[int] = 12, **config: Any
+    folder: Path,
+    attempts: int = 2,
+    *,
+    budget_mb: float = 100.0,
+    ticks: int | Sequence[int] = 12,
+    nudge: bool = False,
+    **config: Any,
 ) -> tuple[list[ControlSequence], list[list[tuple[Any, bytes]]], VideoStore, list[str]]:
     """Run a session with a video recorder through ``attempts`` pick attempts (a few idle ticks, a
-    view request, ``ticks`` ticks of flight (or ``ticks[i]`` for attempt ``i``), the final action, a
-    new trial), ticked by its runner as the station ticks it. Returns the records, the frames the
-    page was sent during each attempt, the store (flushed; files under ``folder/s.db.videos``) and
-    the notices the store gave."""
+    view request, ``ticks`` ticks of flight (or ``ticks[i]`` for attempt ``i``), with ``nudge`` then
+    the trackpad held right for 3 ticks, the final action, a new trial), ticked by its runner as the
+    station ticks it. Returns the records, the frames the page was sent during each attempt, the
+    store (flushed; files under ``folder/s.db.videos``) and the notices the store gave."""
     notices: list[str] = []
     store = VideoStore(videos_folder(folder / "s.db"), budget_bytes=int(budget_mb * 2**20), fps=30.0,
                        notify=notices.append)  # fmt: skip
@@ -176,8 +182,13 @@ def record_attempts(
         for i in range(attempts):
             start = len(frames.shown) - 1 if per_attempt else 0  # the frame of the tick that began the trial
             flight = ticks if isinstance(ticks, int) else ticks[i]
-            script = [None] * 4 + [Request(seq + 1)] + [None] * flight + [Toggle(seq + 2)]
-            seq += 2
+            script: list[Message | None] = [None] * 4 + [Request(seq + 1)] + [None] * flight
+            seq += 1
+            if nudge:
+                script += [Control(seq + 1, camera=CameraInput(True, (1.0, 0.0))), None, None, Control(seq + 2)]
+                seq += 2
+            script.append(Toggle(seq + 1))
+            seq += 1
             for message in script:
                 if message is not None:
                     h.session.submit(message)

@@ -11,7 +11,8 @@ action, one row per camera sample. Each trajectory row becomes one frame:
 - ``action`` ``(F, 5)`` float32: the camera position commanded next (the following row; the
   last row's own), who moved it there (1 manual, 0 auto, -1 not recorded), and the final
   action (1 on the last frame: the gripper closes for ``pick``, opens for ``place``). The records
-  keep no gripper commands, so the action holds none.
+  keep no gripper commands, so the action holds none; an export with the operator's video adds
+  them from its frame table (:func:`action_names`, :mod:`telecam.export.video`).
 - ``next.done`` (the last frame) and ``next.success`` (the last frame of a successful attempt).
 
 The gripper's history before the request (its ``t <= 0`` rows) has no camera samples and is
@@ -26,10 +27,20 @@ import numpy as np
 from numpy.typing import NDArray
 
 from telecam.data.record import ControlSequence
+from telecam.data.video import COMMAND_NAMES
 from telecam.errors import DataError
 from telecam.geometry.spherical import directions_to_spherical
 
-__all__ = ["ACTION_NAMES", "STATE_NAMES", "TASK_TEXT", "EpisodeFrames", "episode_frames", "frame_rate"]
+__all__ = [
+    "ACTION_NAMES",
+    "COMMAND_ACTION_NAMES",
+    "STATE_NAMES",
+    "TASK_TEXT",
+    "EpisodeFrames",
+    "action_names",
+    "episode_frames",
+    "frame_rate",
+]
 
 STATE_NAMES = (
     "gripper.x", "gripper.y", "gripper.z", "gripper.qw", "gripper.qx", "gripper.qy", "gripper.qz",
@@ -38,6 +49,21 @@ STATE_NAMES = (
 """The columns of ``observation.state``."""
 ACTION_NAMES = ("camera.x", "camera.y", "camera.z", "camera.manual", "final_action")
 """The columns of ``action``."""
+COMMAND_ACTION_NAMES = tuple(f"command.{name}" for name in COMMAND_NAMES)
+"""The columns ``action`` adds in an export with video: the operator's held inputs at the next
+frame (:data:`telecam.data.video.COMMAND_NAMES`: the gripper's move right, up, back in the viewing
+frame of the trigger, its yaw, the camera's trackpad right, up; fractions of full input in [-1, 1])."""
+
+
+def action_names(video: bool) -> tuple[str, ...]:
+    """The columns of ``action``: with the operator's commands in an export with video.
+
+    >>> len(action_names(False)), action_names(True)[-1]
+    (5, 'command.camera.up')
+    """
+    return ACTION_NAMES + COMMAND_ACTION_NAMES if video else ACTION_NAMES
+
+
 TASK_TEXT = {
     "pick": "Pick up the cube the camera looks at.",
     "place": "Place the held cube on the target the camera looks at.",
@@ -62,7 +88,10 @@ class EpisodeFrames:
         n = len(self.timestamp)
         if n < 1:
             raise DataError("an episode needs at least one frame", where=self.record_id)
-        shapes = {"state": (n, len(STATE_NAMES)), "action": (n, len(ACTION_NAMES)), "done": (n,), "success": (n,)}
+        width = self.action.shape[1] if self.action.ndim == 2 else -1
+        if width not in (len(action_names(False)), len(action_names(True))):
+            raise DataError(f"action has shape {self.action.shape}, expected (F, 5) or (F, 11)", where=self.record_id)
+        shapes = {"state": (n, len(STATE_NAMES)), "action": (n, width), "done": (n,), "success": (n,)}
         for name, shape in shapes.items():
             if getattr(self, name).shape != shape:
                 raise DataError(f"{name} has shape {getattr(self, name).shape}, expected {shape}", where=self.record_id)

@@ -35,7 +35,7 @@ import numpy as np
 from telecam.data.record import ControlSequence
 from telecam.data.video import RecordedVideo, recorded_video
 from telecam.errors import ConfigError, DataError
-from telecam.export.episode import ACTION_NAMES, STATE_NAMES, EpisodeFrames, episode_frames, frame_rate
+from telecam.export.episode import STATE_NAMES, EpisodeFrames, action_names, episode_frames, frame_rate
 from telecam.export.stats import aggregate_stats, feature_stats, to_json
 from telecam.export.video import IMAGE_KEY, VIDEO_PATH, VideoFiles, channel_first, image_feature, video_episode
 
@@ -58,15 +58,17 @@ DEFAULT_FEATURES: dict[str, dict[str, Any]] = {
 }
 
 
-def features() -> dict[str, dict[str, Any]]:
-    """The dataset's features as ``info.json`` lists them (the telecam ones, then LeRobot's own).
+def features(video: bool = False) -> dict[str, dict[str, Any]]:
+    """The dataset's features as ``info.json`` lists them (the telecam ones, then LeRobot's own);
+    ``video``: an export with the operator's video, whose ``action`` adds the operator's commands.
 
-    >>> list(features())[:2], features()["observation.state"]["shape"]
-    (['observation.state', 'action'], [14])
+    >>> list(features())[:2], features()["observation.state"]["shape"], features(video=True)["action"]["shape"]
+    (['observation.state', 'action'], [14], [11])
     """
+    names = action_names(video)
     own: dict[str, dict[str, Any]] = {
         "observation.state": {"dtype": "float32", "shape": [len(STATE_NAMES)], "names": list(STATE_NAMES)},
-        "action": {"dtype": "float32", "shape": [len(ACTION_NAMES)], "names": list(ACTION_NAMES)},
+        "action": {"dtype": "float32", "shape": [len(names)], "names": list(names)},
         "next.done": {"dtype": "bool", "shape": [1], "names": None},
         "next.success": {"dtype": "bool", "shape": [1], "names": None},
     }
@@ -188,8 +190,8 @@ def export_lerobot(
     rate = (round(clips[0].ref.fps) if clips else frame_rate(seqs)) if fps is None else int(fps)
     if rate < 1:
         raise ConfigError(f"fps must be >= 1, got {fps}")
-    schema = _arrow_schema(features())  # the data files' columns: a video is not one
-    feats = features()
+    schema = _arrow_schema(features(video=bool(clips)))  # the data files' columns: a video is not one
+    feats = features(video=bool(clips))
     if clips:
         feats = {IMAGE_KEY: image_feature(clips[0].ref.width, clips[0].ref.height, rate), **feats}
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -4,7 +4,8 @@ When every record has its video (:mod:`telecam.data.video`), an episode has one 
 frame the operator saw, not per trajectory row: :func:`video_episode` takes the state and the
 action of each frame from the frame table (the gripper's pose and opening and the camera's
 position *at that frame*, its viewpoint about the target; the camera's position at the next
-frame, whether the operator drove the camera then, the final action on the last frame), and
+frame, whether the operator drove the camera then, the final action on the last frame, and the
+operator's held commands at the next frame: :func:`~telecam.export.episode.action_names`), and
 :class:`VideoFiles` writes the frames, decoded from the recorded JPEGs, to LeRobot's MP4 files
 (``videos/observation.images.operator/chunk-000/file-000.mp4``; H.264, ``yuv420p``, every
 episode after the one before at ``fps``, a new file past :data:`VIDEO_FILE_MB`). The frames'
@@ -24,7 +25,7 @@ from numpy.typing import NDArray
 from telecam.data.record import ControlSequence
 from telecam.data.video import RecordedVideo, read_jpegs
 from telecam.errors import DataError
-from telecam.export.episode import ACTION_NAMES, STATE_NAMES, TASK_TEXT, EpisodeFrames
+from telecam.export.episode import ACTION_NAMES, STATE_NAMES, TASK_TEXT, EpisodeFrames, action_names
 from telecam.export.stats import feature_stats
 from telecam.geometry.spherical import directions_to_spherical, unit
 
@@ -66,10 +67,11 @@ def video_episode(seq: ControlSequence, video: RecordedVideo, fps: int) -> Episo
     state[:, 11], state[:, 12] = np.degrees(theta), np.degrees(phi)
     state[:, 13] = np.linalg.norm(offsets, axis=1)
     nxt = np.minimum(np.arange(n) + 1, n - 1)
-    action = np.zeros((n, len(ACTION_NAMES)), dtype=np.float64)
+    action = np.zeros((n, len(action_names(True))), dtype=np.float64)
     action[:, 0:3] = cam[nxt]
     action[:, 3] = np.array([1.0 if o == "camera" else 0.0 for o in table.owner])[nxt]
     action[-1, 4] = 1.0
+    action[:, len(ACTION_NAMES) :] = table.array("command")[nxt]
     done = np.zeros(n, dtype=np.bool_)
     done[-1] = True
     stamps = (np.arange(n) / fps).astype(np.float32)
