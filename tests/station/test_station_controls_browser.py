@@ -22,8 +22,11 @@ pytestmark = [
     pytest.mark.skipif(not Path(CHROMIUM).exists(), reason="needs Debian's chromium at /usr/bin/chromium"),
 ]
 
-VIEWS = [(Viewpoint.from_degrees(40.0, 70.0), 0.02), (Viewpoint.from_degrees(75.0, -30.0), 0.01),
-         (Viewpoint.from_degrees(55.0, 160.0), 0.005)]  # fmt: skip
+VIEWS = [
+    (Viewpoint.from_degrees(40.0, 70.0), 0.02),
+    (Viewpoint.from_degrees(75.0, -30.0), 0.01),
+    (Viewpoint.from_degrees(55.0, 10.0), 0.005),
+]  # all three in the region and the camera arm's reach
 """Three distinct views with small raw scores (the issue's 'score 0.00'): their shares 4 : 2 : 1."""
 SENT = """
 window.__sent = [];

@@ -20,8 +20,11 @@ from telecam.station.motion import HINT_STEP_M, motion_axes, project
 from telecam.station.protocol import CameraInput, Control, GripperInput, NextView, Request, Toggle
 from tests.station.station_helpers import FixedPredictor, Harness
 
-VIEWS = [(Viewpoint.from_degrees(40.0, 70.0), 0.02), (Viewpoint.from_degrees(75.0, -30.0), 0.01),
-         (Viewpoint.from_degrees(55.0, 160.0), 0.005)]  # fmt: skip
+VIEWS = [
+    (Viewpoint.from_degrees(40.0, 70.0), 0.02),
+    (Viewpoint.from_degrees(75.0, -30.0), 0.01),
+    (Viewpoint.from_degrees(55.0, 10.0), 0.005),
+]  # all three in the region and the camera arm's reach
 
 
 def grip(seq: int, move=(0.0, 0.0, 0.0)) -> Control:
