@@ -29,6 +29,33 @@ def register(subparsers: Any) -> None:
                    help="which study (needed only if the database holds both)")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.set_defaults(func=_report)
+    r = subparsers.add_parser(
+        "study-restore",
+        help="enter a study's unsaved writes (its fallback file, after a full disk) into its database",
+        description=(
+            "The study mode keeps what the database refused (a full disk) and, at shutdown, writes what is "
+            "still unsaved to DB.study-unsaved-DATE.N-PID.jsonl beside the database. This enters those "
+            "answers, trials and steps into the database in their order; a step already complete is skipped."
+        ),
+    )
+    r.add_argument("files", type=Path, nargs="+", metavar="FILE.jsonl", help="the fallback files, oldest first")
+    r.add_argument("--db", type=Path, required=True, help="the station's SQLite database")
+    r.set_defaults(func=_restore)
+
+
+def _restore(args: argparse.Namespace) -> int:
+    from telecam.errors import ConfigError
+    from telecam.lab.store import StudyStore
+    from telecam.lab.web.pending import read_writes, restore
+
+    for f in [args.db, *args.files]:
+        if not f.is_file():
+            raise ConfigError(f"{f}: no such file")
+    writes = [w for f in args.files for w in read_writes(f)]
+    with StudyStore(args.db) as store:
+        done = restore(store, writes)
+    print(f"study-restore: {done.stored} write{'' if done.stored == 1 else 's'} stored, {done.already} already there")
+    return 0
 
 
 def _report(args: argparse.Namespace) -> int:

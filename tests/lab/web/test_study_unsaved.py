@@ -98,6 +98,42 @@ def test_what_is_still_refused_at_shutdown_goes_to_a_fallback_file(tmp_path: Pat
     (line,) = [json.loads(t) for t in path.read_text().splitlines()]
     assert line == {"kind": "answers", "participant": "P04", "step": at,
                     "data": {"questionnaire": "tlx", "answers": TLX_ANSWERS}}  # fmt: skip
+    # the fallback file goes back into the database with `telecam study-restore`, once (a second run finds it there)
+    from telecam.cli import main
+
+    assert main(["study-restore", str(path), "--db", str(tmp_path / "station.db")]) == 0
+    assert main(["study-restore", str(path), "--db", str(tmp_path / "station.db")]) == 0
+    with StudyStore(tmp_path / "station.db", readonly=True) as store:
+        assert store.progress("P04") == at + 1
+        answers = store.answers_table()
+    mine = answers[(answers["participant"] == "P04") & (answers["step"] == at)]
+    assert dict(zip(mine["item"], mine["value"], strict=True)) == TLX_ANSWERS
+    assert set(mine["condition"]) == {store_condition(tmp_path, "P04", at)}
+
+
+def store_condition(tmp: Path, participant: str, step: int) -> str | None:
+    with StudyStore(tmp / "station.db", readonly=True) as store:
+        return store.plan(participant).step(step).condition
+
+
+def test_a_bad_fallback_line_or_a_write_out_of_turn_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from telecam.cli import main
+
+    with study_server(tmp_path) as (srv, _):
+        at = advance(srv, "P05", "questionnaire")["index"]
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text('{"kind": "answers", "participant": "P05", "step": 3, "data": {}}\n{"kind": "draft"}\n')
+    db = str(tmp_path / "station.db")
+    assert main(["study-restore", str(bad), "--db", db]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{bad}:2: a study write has exactly kind, participant, step and data" in err
+    late = tmp_path / "late.jsonl"
+    late.write_text(json.dumps({"kind": "complete", "participant": "P05", "step": at + 3, "data": {}}) + "\n")
+    assert main(["study-restore", str(late), "--db", db]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"step of P05 at step {at + 3}: cannot complete step {at + 3}" in err
 
 
 def test_a_refused_trial_is_said_in_the_video_and_its_study_message_comes_once_stored(tmp_path: Path) -> None:

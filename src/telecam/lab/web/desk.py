@@ -40,7 +40,7 @@ from telecam.lab.store import StudyStore
 from telecam.lab.web.config import StudyConfig, check_station
 from telecam.lab.web.messages import ShownMeasures, StudyHello, StudyState, TrialDone
 from telecam.lab.web.pages import state_message
-from telecam.lab.web.pending import Retrier, StudyWrite, study_unsaved
+from telecam.lab.web.pending import Retrier, StudyWrite, store_write, study_unsaved
 from telecam.lab.web.requests import Submit
 from telecam.lab.web.trial import SETUP_KINDS, StudyTrial, TrialSetup, study_trial
 from telecam.station.config import StationConfig
@@ -199,14 +199,8 @@ class StudyDesk:
     def _store(self, w: StudyWrite) -> StudyState:
         """Store ``w`` and complete its step (both only for the current step); the new state."""
         with self._lock:
-            _, step = self._current(w.participant, w.step)
-            if w.kind == "trial":
-                self.store.add_trial(w.participant, w.step, w.data)
-            elif w.kind == "answers":
-                q = str(w.data["questionnaire"])
-                condition = None if q == "ranking" else step.condition
-                self.store.add_answers(w.participant, w.step, q, condition, w.data["answers"])
-            self.store.complete(w.participant, w.step)
+            self._current(w.participant, w.step)
+            store_write(self.store, w)
             return self.state(w.participant)
 
     def _write(self, w: StudyWrite, post: Any) -> StudyState:

@@ -18,14 +18,27 @@ import threading
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from telecam.errors import DataError
 from telecam.station.unsaved import RETRY_S, Unsaved
 
-__all__ = ["LABEL", "Retrier", "StudyWrite", "study_unsaved", "write_writes"]
+if TYPE_CHECKING:
+    from telecam.lab.store import StudyStore
+
+__all__ = [
+    "LABEL",
+    "Restored",
+    "Retrier",
+    "StudyWrite",
+    "read_writes",
+    "restore",
+    "store_write",
+    "study_unsaved",
+    "write_writes",
+]
 
 LABEL = "study-unsaved"
 """The fallback files' name part: ``DB.study-unsaved-DATE-PID.jsonl``."""
@@ -76,6 +89,63 @@ def write_writes(path: Path, writes: list[StudyWrite]) -> int:
     text = "".join(json.dumps(w.to_dict(), default=_plain, sort_keys=True) + "\n" for w in writes)
     Path(path).write_text(text)
     return len(writes)
+
+
+def read_writes(path: Path) -> list[StudyWrite]:
+    """The writes of a fallback file (:func:`write_writes`); a line that is not one is a
+    :class:`~telecam.errors.DataError` naming the file and the line."""
+    writes = []
+    for n, line in enumerate(Path(path).read_text().splitlines(), 1):
+        if not line.strip():
+            continue
+        where = f"{path}:{n}"
+        try:
+            d = json.loads(line)
+            if not isinstance(d, dict) or set(d) != {"kind", "participant", "step", "data"}:
+                raise DataError("a study write has exactly kind, participant, step and data", where=where)
+            writes.append(StudyWrite(d["kind"], str(d["participant"]), d["step"], dict(d["data"])))
+        except json.JSONDecodeError as e:
+            raise DataError(f"not JSON ({e.msg})", where=where) from None
+        except (TypeError, ValueError) as e:  # DataError is one: located at the line
+            raise (e.at(where) if isinstance(e, DataError) else DataError(str(e), where=where)) from None
+    return writes
+
+
+def store_write(store: StudyStore, w: StudyWrite) -> None:
+    """Store ``w`` in ``store`` and complete its step (the one way a study write is committed: the
+    station's, and :func:`restore`'s). An answers write takes its condition from the step."""
+    if w.kind == "trial":
+        store.add_trial(w.participant, w.step, w.data)
+    elif w.kind == "answers":
+        q = str(w.data["questionnaire"])
+        condition = None if q == "ranking" else store.plan(w.participant).step(w.step).condition
+        store.add_answers(w.participant, w.step, q, condition, w.data["answers"])
+    store.complete(w.participant, w.step)
+
+
+@dataclass(frozen=True)
+class Restored:
+    """What :func:`restore` did: writes ``stored``, and ``already`` there (their step was complete)."""
+
+    stored: int
+    already: int
+
+
+def restore(store: StudyStore, writes: list[StudyWrite]) -> Restored:
+    """Enter a fallback file's ``writes`` into ``store`` in their order (``telecam study-restore``): a
+    write whose step is already complete is skipped, any other must be its participant's current
+    step (a :class:`~telecam.errors.DataError` otherwise, naming it; the writes before it stay stored)."""
+    stored = already = 0
+    for w in writes:
+        if store.progress(w.participant) > w.step:
+            already += 1
+            continue
+        try:
+            store_write(store, w)
+        except DataError as e:
+            raise DataError(e.reason, where=w.describe(), field=e.field) from None
+        stored += 1
+    return Restored(stored, already)
 
 
 def study_unsaved(db: Path) -> Unsaved[StudyWrite]:
