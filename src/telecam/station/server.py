@@ -88,6 +88,9 @@ def serve(
     say(f"telecam station: {station_url(config, port)}")
     say(f"  database {config.db} ({station.store.count()} records), model v{station.serving.version} "
         f"from {station.model_dir}, online training {training}")  # fmt: skip
+    workplace = "the two UR arms (--rig floating: the ideal gripper and camera)" if config.rig == "ur" else (
+        "the floating gripper and ideal camera (--rig ur: the two arms)")  # fmt: skip
+    say(f"  workplace: {workplace}, {config.width}x{config.height} at {config.fps:g} frames/s")
     if config.model is None and station.model_dir is not None:
         say(f"  the default model is reproduced by: {reproduce_command(station.model_dir)}")
     server = uvicorn.Server(_uvicorn_config(station, port, extensions))
