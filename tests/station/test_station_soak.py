@@ -25,6 +25,8 @@ def test_the_soak_command_drives_sessions_and_accounts_for_every_record(
     r = json.loads(capsys.readouterr().out)
     assert r["settings"]["sessions"] == 2 and len(r["sessions"]) == 2
     assert all(s["fps"] > 0 and s["made"] >= 1 for s in r["sessions"])
+    # the station's own counters were read for each session (unread, the whole 9 s would count as below 25)
+    assert all(s["server_produced_longest_below_s"] < 5 and s["server_sent_longest_below_s"] < 9 for s in r["sessions"])
     rec = r["records"]
     assert rec["made"] >= 2 and rec["acknowledged"] == rec["made"] == rec["stored"]
     assert rec["lost_acknowledged"] == rec["lost_made"] == 0 and rec["fallback_files"] == []

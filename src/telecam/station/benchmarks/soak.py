@@ -7,7 +7,9 @@ clients, in one asyncio loop in this process, drive attempts over websockets for
 It reports:
 
 - **frames/s per session** received after the warm-up, and the longest stretch in which a
-  session got fewer than 25 frames in the trailing second;
+  session got fewer than 25 frames in the trailing second; the same stretch on the server's side,
+  of the frames the session produced and sent (``/api/stats`` read every :data:`STATS_EVERY_S`), to
+  tell a station that fell behind from a client (all of them in this one process) that did;
 - the **input-to-frame delay** (ms) of the timed gripper presses, over all sessions;
 - **records** made (the station said it recorded them), acknowledged (``recorded`` came
   back), stored (read back from the database after the server ended) and in fallback files;
@@ -43,6 +45,10 @@ __all__ = ["MIN_FPS", "SoakSettings", "format_soak", "run_soak"]
 MIN_FPS = 25.0
 """The frame rate below which a stretch counts (issue 18: none longer than 1 s)."""
 RSS_EVERY_S = 5.0
+STATS_EVERY_S = 0.25
+"""How often the soak reads the station's per-session frame counters (``/api/stats``), seconds."""
+Counters = list[tuple[float, dict[str, tuple[int, int]]]]
+"""``(time, {session: (frames produced, frames sent)})`` as read from ``/api/stats``."""
 
 
 @dataclass(frozen=True)
@@ -113,7 +119,7 @@ async def _kill_trainer(station: ServedStation, after_s: float, out: dict[str, A
 
 async def _drive(
     clients: list[SoakSession], deadline: float, station: ServedStation, rss: list[tuple[float, float]],
-    kill: tuple[float, dict[str, Any]] | None,
+    kill: tuple[float, dict[str, Any]] | None, counters: Counters,
 ) -> None:  # fmt: skip
     async def sample() -> None:
         while True:
@@ -122,7 +128,17 @@ async def _drive(
                 rss.append((time.monotonic(), value))
             await asyncio.sleep(RSS_EVERY_S)
 
-    helpers = [asyncio.create_task(sample())]
+    async def count() -> None:
+        while True:
+            try:
+                stats = await asyncio.to_thread(station.get, "/api/stats", 5.0)
+                counters.append((time.monotonic(), {s["id"]: (int(s["frames_produced"]), int(s["frames_sent"]))
+                                                    for s in stats.get("sessions", [])}))  # fmt: skip
+            except (OSError, ValueError):
+                pass  # a slow answer: the next read covers the gap
+            await asyncio.sleep(STATS_EVERY_S)
+
+    helpers = [asyncio.create_task(sample()), asyncio.create_task(count())]
     if kill is not None:
         helpers.append(asyncio.create_task(_kill_trainer(station, *kill)))
     try:
@@ -148,10 +164,35 @@ def _stored_ids(db: Path, pid: int) -> tuple[set[str], set[str], list[str]]:
     return stored, fallback, [str(f) for f in files]
 
 
-def _session_figures(c: SoakSession, start: float, end: float) -> dict[str, Any]:
+def counted_times(counters: Counters, session: str, which: int) -> list[float]:
+    """Frame times rebuilt from a session's counter readings (``which``: 0 produced, 1 sent): the
+    frames counted between two readings spread evenly between them.
+
+    >>> counted_times([(0.0, {"s": (0, 0)}), (1.0, {"s": (4, 2)})], "s", 0)
+    [0.25, 0.5, 0.75, 1.0]
+    """
+    times: list[float] = []
+    last: tuple[float, int] | None = None
+    for t, by_session in counters:
+        if session not in by_session:
+            continue
+        n = by_session[session][which]
+        if last is not None and n > last[1]:
+            k = n - last[1]
+            times.extend(last[0] + (t - last[0]) * (i + 1) / k for i in range(k))
+        last = (t, n)
+    return times
+
+
+def _session_figures(c: SoakSession, start: float, end: float, counters: Counters) -> dict[str, Any]:
     counted = [t for t in c.frames if start <= t <= end]
-    return {"session": c.session_id[:8], "fps": round(len(counted) / max(end - start, 1e-9), 2),
-            "longest_below_s": round(longest_below(c.frames, start, end, MIN_FPS), 2),
+    sid = c.session_id[:8]
+    server = {
+        f"server_{name}_longest_below_s": round(longest_below(counted_times(counters, sid, i), start, end, MIN_FPS), 2)
+        for i, name in enumerate(("produced", "sent"))
+    }
+    return {"session": sid, "fps": round(len(counted) / max(end - start, 1e-9), 2),
+            "longest_below_s": round(longest_below(c.frames, start, end, MIN_FPS), 2), **server,
             "presses_timed": len(c.delays_ms), "presses_unanswered": c.unanswered, "made": len(c.made),
             "acknowledged": len(c.acknowledged), "late": c.late, "rejected": c.rejected}  # fmt: skip
 
@@ -188,7 +229,8 @@ def run_soak(settings: SoakSettings) -> dict[str, Any]:
         rss: list[tuple[float, float]] = []
         killed: dict[str, Any] = {}
         kill = None if settings.kill_trainer_s is None else (settings.kill_trainer_s, killed)
-        asyncio.run(_drive(clients, end, station, rss, kill))
+        counters: Counters = []
+        asyncio.run(_drive(clients, end, station, rss, kill, counters))
         rss_end = station.rss_mib()
         died = station.process.poll()  # the server ended during the run: that is an error to report
         try:
@@ -209,7 +251,7 @@ def run_soak(settings: SoakSettings) -> dict[str, Any]:
     trainer = stats.get("trainer") or {}
     return {
         "settings": {**asdict(settings), "sessions": n},
-        "sessions": [_session_figures(c, start, end) for c in clients],
+        "sessions": [_session_figures(c, start, end, counters) for c in clients],
         "delay_ms": summary(delays) if delays else None,
         "records": {
             "made": len(made),
@@ -251,8 +293,9 @@ def format_soak(r: dict[str, Any]) -> str:
              f"online trainer {'on' if s['trainer'] else 'off'}"]  # fmt: skip
     for x in r["sessions"]:
         lines.append(f"  session {x['session']}: {x['fps']:.1f} frames/s, longest stretch below {MIN_FPS:g} "
-                     f"frames/s {x['longest_below_s']:.2f} s; {x['made']} records made, {x['acknowledged']} "
-                     "acknowledged")  # fmt: skip
+                     f"frames/s {x['longest_below_s']:.2f} s (the station's: produced "
+                     f"{x['server_produced_longest_below_s']:.2f} s, sent {x['server_sent_longest_below_s']:.2f} s); "
+                     f"{x['made']} records made, {x['acknowledged']} acknowledged")  # fmt: skip
     d = r["delay_ms"]
     if d is None:
         lines.append("input-to-frame: no press timed")
