@@ -83,3 +83,27 @@ def test_serving_model_checks_its_arguments() -> None:
         ServingModel(object(), 0)  # type: ignore[arg-type]
     with pytest.raises(ConfigError, match="swap_every"):
         ServingModel(_predictor(30.0), 0, swap_every=0)
+
+
+def test_a_served_predictor_of_the_papers_interface_is_asked_without_a_reach(make_sequence) -> None:
+    """``predict(state, top_k)`` only (no ``reach``): served as it is on the ideal camera; a predictor
+    that takes a reach is handed it."""
+    from telecam.model.api import ScoredView
+
+    class Paper:
+        def predict(self, state, top_k=1):  # type: ignore[no-untyped-def]
+            v = Viewpoint.from_degrees(30.0, 0.0)
+            return [ScoredView(v, v.position(state.target.position), 0.5)]
+
+    state = ManipulationState.of(make_sequence())
+    assert VersionedPredictor(ServingModel(Paper(), 0)).predict(state)[0].score == 0.5
+    seen = []
+
+    class Reaching(Paper):
+        def predict(self, state, top_k=1, reach=None):  # type: ignore[no-untyped-def]
+            seen.append(reach)
+            return super().predict(state, top_k)
+
+    marker = object()
+    VersionedPredictor(ServingModel(Reaching(), 0)).predict(state, 1, reach=marker)  # type: ignore[arg-type]
+    assert seen == [marker]

@@ -128,7 +128,8 @@ class VersionedPredictor:
 
     def predict(self, state: ManipulationState, top_k: int = 1, reach: ViewReach | None = None) -> list[ScoredView]:
         predictor, version = self.serving.current()
-        views = predictor.predict(state, top_k, reach)
+        # the keyword only with a reach: a served predictor of the paper's interface works without one
+        views = predictor.predict(state, top_k) if reach is None else predictor.predict(state, top_k, reach=reach)
         self.last_version, self.last = version, (predictor, state)
         return views
 
