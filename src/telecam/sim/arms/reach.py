@@ -37,6 +37,7 @@ __all__ = [
     "home_configuration",
     "region_grid",
     "start_postures",
+    "wrap_near",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -44,16 +45,27 @@ DEFAULT_RADII = DEFAULT_REGION.band_radii
 """Radii, metres, at which the band ``r = 0.6 +- 0.1`` m is tested."""
 
 
-def _wrap_near(q: FloatArray, lower: FloatArray, upper: FloatArray) -> FloatArray | None:
-    """``q`` shifted by whole turns per joint into the limits (nearest to 0), or ``None``."""
+def wrap_near(q: ArrayLike, lower: ArrayLike, upper: ArrayLike, near: ArrayLike | None = None) -> FloatArray | None:
+    """``q`` ``(6,)`` rad shifted by whole turns per joint into the limits ``lower``..``upper``, each
+    joint nearest ``near`` (default 0: the posture as the closed form gives it; the arm's joints
+    now: the same posture with no turn the arm would have to make), or ``None`` where a joint has no
+    turn in its range.
+
+    >>> wrap_near([3.0], [-np.pi], [np.pi], near=[-3.0]).round(3).tolist()  # -3.283 would leave the range
+    [3.0]
+    >>> wrap_near([3.0], [-2 * np.pi], [2 * np.pi], near=[-3.0]).round(3).tolist()  # the turn nearer -3
+    [-3.283]
+    """
+    q = np.asarray(q, dtype=np.float64)
+    lo, hi = np.asarray(lower, dtype=np.float64), np.asarray(upper, dtype=np.float64)
+    ref = np.zeros_like(q) if near is None else np.asarray(near, dtype=np.float64)
     out = q.copy()
-    for i in range(6):
-        k = np.arange(-2, 3)
-        cand = q[i] + 2 * np.pi * k
-        ok = (cand >= lower[i]) & (cand <= upper[i])
+    for i in range(len(q)):
+        cand = q[i] + 2 * np.pi * np.arange(-2, 3)
+        ok = (cand >= lo[i]) & (cand <= hi[i])
         if not ok.any():
             return None
-        out[i] = cand[ok][np.argmin(np.abs(cand[ok]))]
+        out[i] = cand[ok][np.argmin(np.abs(cand[ok] - ref[i]))]
     return out
 
 
@@ -65,7 +77,7 @@ def _feasible(model: ArmsModel, name: str, tool_pose: ArrayLike) -> Iterator[Flo
     for q in inverse_kinematics(arm, model.flange_target(name, tool_pose)):
         if not np.isfinite(q[0]):
             continue
-        q = _wrap_near(q, lower, upper)
+        q = wrap_near(q, lower, upper)
         if q is None:
             continue
         model.set(**{name: q})

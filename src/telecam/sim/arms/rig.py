@@ -20,7 +20,7 @@ from telecam.sim.arms.handles import ArmHandles
 from telecam.sim.arms.ik import DualArmIK
 from telecam.sim.arms.layout import CONTROL_DT, JOINT_KP, JOINT_KV
 from telecam.sim.arms.model import ArmsModel, camera_pose, tcp_pose
-from telecam.sim.arms.reach import DEFAULT_RADII, ArmReach, feasible_solutions, start_postures
+from telecam.sim.arms.reach import DEFAULT_RADII, ArmReach, feasible_solutions, start_postures, wrap_near
 from telecam.sim.rig import Rig
 from telecam.sim.tasks import TaskSpec
 
@@ -104,11 +104,9 @@ class URRig(Rig):
         if at_once:
             now = self.arms.q(self.data, "camera")
             best = sols[int(np.argmin(np.abs(np.angle(np.exp(1j * (sols - now)))).sum(axis=1)))]
-            near = now + np.angle(np.exp(1j * (best - now)))  # the same posture, no whole turns...
             arm, _ = self.solver.arm("camera")
-            inside = (near >= np.array(arm.lower)) & (near <= np.array(arm.upper))
-            best = np.where(inside, near, best)  # ...unless that leaves a joint's range
-            self._set_both(self.arms.q(self.data, "gripper"), best, keep_gripper=True)
+            near = wrap_near(best, arm.lower, arm.upper, near=now)  # the same posture, no whole turns, in range
+            self._set_both(self.arms.q(self.data, "gripper"), best if near is None else near, keep_gripper=True)
         return True
 
     def camera_position(self) -> FloatArray:
