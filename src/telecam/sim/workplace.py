@@ -165,11 +165,15 @@ class Workplace:
     def target(self) -> Target:
         """The current target object: the red cube while picking, the place target once the fingers
         closed on it (lifting and placing; the red cube again in the pick task)."""
-        area = self.rig.target_area()
-        if self._phase == "pick" or area is None:
+        area = None if self._targets_red() else self.rig.target_area()
+        if area is None:
             pos, quat = self.rig.body_pose(self.rig.red)
             return Target(pos, quat, C.CUBE_SYMMETRY)
         return Target(area.centre, area.quaternion, C.CUBE_SYMMETRY)
+
+    def _targets_red(self) -> bool:
+        """Whether the current target is the red cube (picking, or a task with no place target)."""
+        return self._phase == "pick" or self.rig.place_body is None
 
     def gripper(self) -> Gripper:
         """The gripper's TCP pose and finger opening now."""
@@ -423,8 +427,7 @@ class Workplace:
         return visible_fraction(self._frames(), self.rig.data, self._probe, target, hidden=hidden)
 
     def _occlusion_geoms(self) -> tuple[list[int], list[int]]:
-        placing = self._phase != "pick" and self.rig.place_body is not None
-        return target_geoms(self.rig.model, self.rig.red, self.rig.place_body if placing else None)
+        return target_geoms(self.rig.model, self.rig.red, None if self._targets_red() else self.rig.place_body)
 
     def _visible_at_action(self) -> float | None:
         """:meth:`visible_fraction` for the attempt of a final action; ``None`` (logged once) where
