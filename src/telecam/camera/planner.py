@@ -44,6 +44,8 @@ SPEED_MARGIN = 2e-3
 """Paths are planned at ``(1 - SPEED_MARGIN)`` of each limit, so interpolation never crosses it."""
 REST_SPEED = 1e-9
 """Below this speed (rad/s, m/s) a path counts as at rest when re-planned."""
+GOVERNOR_PASSES = 4
+"""How often a re-timed path is checked between its knots (and its fast intervals slowed) at most."""
 HANDOVER_BRAKE_FACTOR = 3.0
 """A re-plan's hand-over lasts at least ``3 v / a``: twice the time a smoothstep ramp needs to
 brake the old speed ``v`` at the top acceleration ``a`` (``1.5 v / a``)."""
@@ -222,5 +224,12 @@ class PathPlanner:
         limit = max(self._limits[0], min(float(speed[0]), c.max_speed))
         radial_limit = max(self._radial_limits[0], min(float(radial[0]), c.max_radial_speed))
         factor = np.maximum.reduce([np.ones_like(tau), speed / limit, radial / radial_limit])
-        t = np.concatenate([[0.0], np.cumsum(0.5 * (factor[1:] + factor[:-1]) * np.diff(tau))])
-        return CameraPath(t, q, q_dot / factor[:, None], self.region)
+        dt = 0.5 * (factor[1:] + factor[:-1]) * np.diff(tau)
+        velocities = q_dot / factor[:, None]
+        for _ in range(GOVERNOR_PASSES):  # the cubic between two knots can outrun both where the path turns hard
+            path = CameraPath(np.concatenate([[0.0], np.cumsum(dt)]), q, velocities, self.region)
+            over = path.speed(path.times[:-1] + 0.5 * dt) / c.max_speed
+            if not np.any(over > 1.0 - 0.5 * SPEED_MARGIN):
+                break
+            dt = dt * np.maximum(1.0, over / (1.0 - SPEED_MARGIN))  # slower there; the knots as they were
+        return path
