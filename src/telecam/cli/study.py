@@ -35,8 +35,8 @@ def register(subparsers: Any) -> None:
     p.add_argument("--modes", nargs="+", default=None, help="camera modes (default: the design's)")
     p.add_argument("--tasks", nargs="+", default=None, help="tasks (default: the design's)")
     p.add_argument("--seed", type=int, default=0, help="seed of the participants, layouts and noise (default 0)")
-    p.add_argument("--rig", default="floating",
-                   help="floating (an ideal gripper and camera, default) or ur (the two arms)")  # fmt: skip
+    p.add_argument("--rig", default=None,
+                   help="floating (ideal gripper and camera) or ur (the arms); default: PipelineConfig's")  # fmt: skip
     p.add_argument(
         "--train-on-participants",
         action=argparse.BooleanOptionalAction,
@@ -90,10 +90,9 @@ def _study(args: argparse.Namespace) -> int:
         design,
         train=args.train_on_participants and args.model is None,
         model=args.model,
-        **{k: v for k in ("demo_trials", "epochs", "max_trial_s") if (v := getattr(args, k)) is not None},
+        **{k: v for k in ("demo_trials", "epochs", "max_trial_s", "rig") if (v := getattr(args, k)) is not None},
         workers=args.workers if args.workers is not None else max(1, os.cpu_count() or 1),
         out=None if args.no_files else args.out,
-        rig=args.rig,
     )
 
     def progress(stage: str, done: int, total: int) -> None:

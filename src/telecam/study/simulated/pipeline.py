@@ -34,7 +34,7 @@ from telecam.study.design import StudyDesign
 from telecam.study.report import write_analysis
 from telecam.study.simulated.perception import PerceptionModel
 from telecam.study.simulated.runner import MAX_TRIAL_S
-from telecam.study.simulated.sessions import Job, PredictorSource, run_jobs
+from telecam.study.simulated.sessions import STUDY_RIG, Job, PredictorSource, run_jobs
 from telecam.study.simulated.styles import draw_participants
 from telecam.training.config import TrainConfig
 
@@ -65,8 +65,8 @@ class PipelineConfig:
     demonstrations, where 20 left the held-out error 2 degrees higher, see ``docs/study.md``);
     ``workers`` processes; ``max_trial_s``; ``out`` folder (or none);
     ``perception``, the participants' noise model (the calibrated default, ``docs/study.md``);
-    ``rig``, the workplace the trials run on (:data:`telecam.sim.scene.RIGS`: ``floating``, the
-    default, or ``ur``, the paper's two arms)."""
+    ``rig``, the workplace the trials run on (:data:`telecam.sim.scene.RIGS`; by default
+    :data:`~telecam.study.simulated.sessions.STUDY_RIG`, or ``ur``, the paper's two arms)."""
 
     design: StudyDesign
     demo_trials: int = 12
@@ -77,7 +77,7 @@ class PipelineConfig:
     max_trial_s: float = MAX_TRIAL_S
     out: Path | None = None
     perception: PerceptionModel = field(default_factory=PerceptionModel)
-    rig: str = "floating"
+    rig: str = STUDY_RIG
 
     def __post_init__(self) -> None:
         check_rig(self.rig)

@@ -44,7 +44,7 @@ from telecam.study.simulated.perception import PerceptionModel
 from telecam.study.simulated.runner import MAX_TRIAL_S, make_camera, run_trial
 from telecam.study.simulated.styles import Participant
 
-__all__ = ["DEMO_KEY", "Job", "PredictorSource", "WorkerDied", "run_jobs"]
+__all__ = ["DEMO_KEY", "STUDY_RIG", "Job", "PredictorSource", "WorkerDied", "run_jobs"]
 
 DEMO_KEY = 99
 """Seed key of the demonstration sessions (apart from the study's trials)."""
@@ -53,6 +53,10 @@ SIM_SIZE = 64
 
 PredictorSource = str | Path | Predictor | None
 """A checkpoint folder, a picklable predictor, or no model."""
+
+STUDY_RIG = "floating"
+"""The simulated study's workplace unless told (:data:`telecam.sim.scene.RIGS`): the floating rig, on
+which its figures were calibrated; ``telecam study --rig ur`` runs it on the two arms."""
 
 
 @dataclass(frozen=True)
@@ -67,7 +71,7 @@ class Job:
     demo_trials: int = 0
     max_trial_s: float = MAX_TRIAL_S
     perception: PerceptionModel = field(default_factory=PerceptionModel)
-    rig: str = "floating"
+    rig: str = STUDY_RIG
 
 
 class WorkerDied(TelecamError):
