@@ -21,6 +21,7 @@ from dataclasses import replace
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from telecam.camera.settings import OCCLUSION_PENALTY_RANGE
 from telecam.errors import ConfigError
 from telecam.geometry.distance import angle_between
 from telecam.geometry.reach import ViewReach, reachable_radius
@@ -98,8 +99,9 @@ def penalize_occlusion(
     >>> [(round(v.view.degrees[1]), round(v.score, 2)) for v in penalize_occlusion(vs, hidden_at_0, 0.5, 2)]
     [(40, 0.8), (0, 0.5), (80, 0.7)]
     """
-    if not 0.0 <= penalty <= 1.0:
-        raise ConfigError(f"occlusion penalty must be in [0, 1], got {penalty}")
+    lo, hi = OCCLUSION_PENALTY_RANGE
+    if not lo <= penalty <= hi:
+        raise ConfigError(f"occlusion penalty must be in [{lo:g}, {hi:g}], got {penalty}")
     head = [
         replace(v, score=float(np.clip(v.score - penalty * (1.0 - float(visibility(v.view))), 0.0, 1.0)))
         for v in views[:measured]

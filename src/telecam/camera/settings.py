@@ -14,11 +14,13 @@ import numpy as np
 from telecam.errors import ConfigError
 from telecam.geometry.spherical import Viewpoint, rad
 
-__all__ = ["MODES", "MODE_NAMES", "MODE_SETTINGS", "OCCLUSION_VIEWS", "ModeConfig"]
+__all__ = ["MODES", "MODE_NAMES", "MODE_SETTINGS", "OCCLUSION_PENALTY_RANGE", "OCCLUSION_VIEWS", "ModeConfig"]
 
 OCCLUSION_VIEWS = 8
 """How many of a request's best views the occlusion penalty measures (about 3-5 ms each, two
 320 x 180 segmentation frames, on a 2-core AMD EPYC)."""
+OCCLUSION_PENALTY_RANGE = (0.0, 1.0)
+"""The occlusion penalty's bounds: score lost per share of the target hidden (0: off)."""
 
 MODES = ("manual", "random", "dynamic", "auto", "assist")
 """The camera modes: Manu-Cam, Rand-Cam, Dyna-Cam, Auto-Cam, Assist-Cam (paper Sec. 4.1, 4.3)."""
@@ -77,7 +79,7 @@ class ModeConfig:
         number("nudge_cone_deg", 0.0, 180.0, open_lo=True)
         number("nudge_min_deg", 0.0, 180.0)
         number("takeover_s", 0.0, 60.0)
-        number("occlusion_penalty", 0.0, 1.0)
+        number("occlusion_penalty", *OCCLUSION_PENALTY_RANGE)
         for name in ("mask_during_move", "shared_autonomy"):
             if not isinstance(getattr(self, name), bool):
                 raise ConfigError(f"camera mode: {name} must be true or false, got {getattr(self, name)!r}")

@@ -168,7 +168,9 @@ class StationConfig:
         if self.device not in DEVICES:
             raise UnknownChoiceError("station device", self.device, DEVICES)
         _number_in(self, "fps", 1.0, 120.0)
-        _number_in(self, "occlusion_penalty", 0.0, 1.0)
+        from telecam.camera.settings import OCCLUSION_PENALTY_RANGE
+
+        _number_in(self, "occlusion_penalty", *OCCLUSION_PENALTY_RANGE)
         _number_in(self, "video_budget_mb", 0.0, 1e7)
         _number_in(self, "session_ttl_s", 0.0, 86_400.0)
         _number_in(self, "gripper_speed", 1e-3, 0.25)
