@@ -110,6 +110,8 @@ def test_bad_precision_and_inputs_are_one_line_errors(
         (["--jobs", "0"], "--jobs must be >= 1, got 0"),
         (["--candidates", "1"], "candidates >= 2"),
         (["--weight-decay", "nan"], "weight_decay must be finite"),
+        (["--input-noise", "-1"], "input_noise must be a standard deviation >= 0, got -1.0"),
+        (["--ema", "1"], "ema must be a decay per step in [0, 1), got 1.0"),
         (["--fp32", "--precision", "bf16"], "--fp32 and --precision bf16 disagree"),
         (["--features", "paper", "--ablate", "yaw"], "--ablate applies to the telecam inputs only"),
     ],

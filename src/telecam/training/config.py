@@ -33,6 +33,11 @@ class TrainConfig:
     stops after ``patience`` epochs without a better one (0 = never early), and with ``refit`` a
     second run trains on every sequence for the chosen number of epochs (else the chosen epoch's
     weights are kept).
+    Regularisation: ``input_noise`` is the standard deviation of the Gaussian noise added to the
+    state and motion inputs at every training step (they are scaled to O(1); prediction and the
+    held-out measures see them unchanged), ``ema`` the per-step decay of a moving average of the
+    weights that is kept instead of the last step's (0: none), ``weight_decay`` Adam's (coupled)
+    L2 term; the measurements that chose them are in docs/model.md ("Noise on the inputs").
     ``choose_layout``: choose, per operator, whether the world features go in
     (:mod:`telecam.training.layouts`: on a held-out share, then trained again on every sequence).
     ``along``: requests along each flight added to the training sequences
@@ -50,6 +55,19 @@ class TrainConfig:
     lr: float = field(default=1e-3, metadata={"help": "Adam's learning rate at the start (default {default})"})
     lr_final: float = 1e-4
     weight_decay: float = field(default=0.0, metadata={"help": "Adam's weight decay (default {default})"})
+    input_noise: float = field(
+        default=0.1,
+        metadata={
+            "help": "standard deviation of the noise added to the state and motion inputs in training "
+            "(default {default}; 0: none)"
+        },
+    )
+    ema: float = field(
+        default=0.0,
+        metadata={
+            "help": "keep a moving average of the weights, decaying this much a step (default {default}; 0: none)"
+        },
+    )
     validation: float = field(
         default=0.0,
         metadata={"help": "share of the training sequences held out to pick the epoch (default {default}; 0: none)"},
@@ -104,6 +122,10 @@ class TrainConfig:
             raise ConfigError(f"need 0 < lr_final <= lr, both finite, got lr={self.lr}, lr_final={self.lr_final}")
         if not (math.isfinite(self.weight_decay) and self.weight_decay >= 0):
             raise ConfigError(f"weight_decay must be finite and >= 0, got {self.weight_decay}")
+        if not (math.isfinite(self.input_noise) and self.input_noise >= 0.0):
+            raise ConfigError(f"input_noise must be a standard deviation >= 0, got {self.input_noise}")
+        if not (math.isfinite(self.ema) and 0.0 <= self.ema < 1.0):
+            raise ConfigError(f"ema must be a decay per step in [0, 1), got {self.ema}")
         if not (math.isfinite(self.validation) and 0.0 <= self.validation < 0.5):
             raise ConfigError(f"validation must be a share in [0, 0.5), got {self.validation}")
         if isinstance(self.along, bool) or not isinstance(self.along, int) or self.along < 0:

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 import torch
 from torch import nn
+from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 from tqdm import tqdm
 
 from telecam.model.config import ModelConfig
@@ -135,6 +136,7 @@ def _fit(
     opt = torch.optim.Adam(
         model.parameters(), lr=config.lr, weight_decay=config.weight_decay, fused=device.type in ("cpu", "cuda")
     )
+    averaged = _averaged(network, config.ema)
     steps_per_epoch = max(1, math.ceil(len(data) / config.batch_size))
     decay = (config.lr_final / config.lr) ** (1.0 / max(1, planned_epochs * steps_per_epoch))
     sched = torch.optim.lr_scheduler.ExponentialLR(opt, gamma=decay)
@@ -151,6 +153,7 @@ def _fit(
         total_loss, count = 0.0, 0
         for idx in _batches(len(data), config.batch_size, rng, rank, world):
             idx = idx.to(device)
+            state, motion = _jitter(data.state[idx], config.input_noise), _jitter(data.motion[idx], config.input_noise)
             with autocast(precision, device):
                 if isinstance(network, ViewpointScorer):
                     pick, prob = sample_candidates(data.seen[idx].cpu(), config.candidates, gen)
@@ -158,22 +161,25 @@ def _fit(
                     cand = torch.gather(
                         data.candidates[idx], 1, pick[..., None].expand(-1, -1, data.candidates.shape[2])
                     )
-                    logits = model(data.state[idx], data.motion[idx], cand)
+                    logits = model(state, motion, cand)
                     loss = contrastive_loss(
                         logits, data.target[idx].gather(1, pick), data.weight[idx].gather(1, pick), prob, n
                     )
                 else:
-                    loss = regression_loss(model(data.state[idx], data.motion[idx]), data.final_local[idx])
+                    loss = regression_loss(model(state, motion), data.final_local[idx])
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()
             sched.step()
+            if averaged is not None:
+                averaged.update_parameters(network)
             total_loss += float(loss.detach())
             count += 1
+        kept = network if averaged is None else averaged.module
         val_loss, val_error = (float("nan"), float("nan"))
         if held is not None:
             with autocast(precision, device):
-                val_loss, val_error = validation_measures(network, held)
+                val_loss, val_error = validation_measures(kept, held)
         record = EpochRecord(epoch + 1, total_loss / max(count, 1), val_loss, val_error,
                              time.perf_counter() - start_time, label)  # fmt: skip
         curve.append(record)
@@ -185,14 +191,28 @@ def _fit(
         measure = val_loss if config.select == "loss" or not math.isfinite(val_error) else val_error
         measure = measure if math.isfinite(measure) else math.inf  # a NaN never wins, nor blocks a later epoch
         if best is None or measure < best[0]:
-            best = (measure, epoch + 1, copy.deepcopy(network.state_dict()))
+            best = (measure, epoch + 1, copy.deepcopy(kept.state_dict()))
         elif config.patience and epoch + 1 - best[1] >= config.patience:
             stopped_early = True
             break
     if best is not None:
         network.load_state_dict(best[2])
+    elif averaged is not None:
+        network.load_state_dict(averaged.module.state_dict())
     network.eval()
     return _Fit(network, curve, best[1] if best is not None else len(curve), stopped_early)
+
+
+def _jitter(x: torch.Tensor, sd: float) -> torch.Tensor:
+    """``x`` plus Gaussian noise of standard deviation ``sd`` (the features are scaled to O(1)); ``x`` for 0."""
+    return x + sd * torch.randn_like(x) if sd > 0.0 else x
+
+
+def _averaged(network: nn.Module, decay: float) -> AveragedModel | None:
+    """An exponential moving average of ``network``'s weights (``decay`` per step; 0: none)."""
+    if decay <= 0.0:
+        return None
+    return AveragedModel(network, multi_avg_fn=get_ema_multi_avg_fn(decay), use_buffers=True)
 
 
 def train_model(
