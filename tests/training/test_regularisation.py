@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from dataclasses import replace
 
 import numpy as np
@@ -10,12 +11,14 @@ import torch
 from torch.optim.optimizer import register_optimizer_step_post_hook
 
 import telecam.training.loop as loop
+from telecam.errors import ConfigError
 from telecam.model.config import ModelConfig
 from telecam.model.network import ViewpointScorer
 from telecam.operators import generate
 from telecam.training.config import TrainConfig
 from telecam.training.dataset import TrainingSet
 from telecam.training.loop import train_model
+from telecam.training.selection import validation_measures, validation_split
 
 SMALL = ModelConfig(hidden=(32, 32, 32), motion_hidden=16, motion_dim=8)
 QUICK = TrainConfig(epochs=2, batch_size=16, progress=False, precision="fp32", choose_layout=False)
@@ -76,10 +79,16 @@ def test_input_noise_has_its_size_is_seeded_and_is_for_training_only(
     assert all(torch.equal(a, b) for a, b in zip(_weights(first), _weights(again), strict=True))
     clean = train_model(data, SMALL, replace(noisy, input_noise=0.0)).network
     assert not all(torch.equal(a, b) for a, b in zip(_weights(first), _weights(clean), strict=True))
-    with torch.inference_mode():  # a trained network scores without noise
-        a = first(data.state, data.motion, data.candidates)
-        b = first(data.state, data.motion, data.candidates)
-    assert torch.equal(a, b)
+
+
+def test_the_held_out_measures_see_the_inputs_without_noise(data: TrainingSet) -> None:
+    """The curve's held-out error of the kept epoch is the returned network's on the clean split."""
+    cfg = replace(QUICK, input_noise=0.5, epochs=3, validation=0.2, patience=0)
+    result = train_model(data, SMALL, cfg)
+    _, held = validation_split(data.task.numpy(), data.success.numpy(), cfg.validation, cfg.seed)
+    clean = validation_measures(result.network, data.subset(torch.from_numpy(held)))
+    kept = result.curve[result.best_epoch - 1]
+    assert (kept.val_loss, kept.val_error_deg) == pytest.approx(clean, rel=1e-6)
 
 
 @pytest.mark.parametrize(("field", "value", "message"), [
@@ -88,7 +97,5 @@ def test_input_noise_has_its_size_is_seeded_and_is_for_training_only(
     ("input_noise", -0.1, "input_noise must be a standard deviation >= 0, got -0.1"),
 ])  # fmt: skip
 def test_bad_regularisation_settings_say_what_is_wrong(field: str, value: float, message: str) -> None:
-    from telecam.errors import ConfigError
-
-    with pytest.raises(ConfigError, match=message.replace("[", r"\[").replace("(", r"\(").replace(")", r"\)")):
+    with pytest.raises(ConfigError, match=re.escape(message)):
         TrainConfig(**{field: value})
