@@ -4,10 +4,6 @@ of each episode, the poses to 1e-6, the statistics, the database and JSONL sourc
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import textwrap
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -22,6 +18,7 @@ from telecam.errors import ConfigError, DataError
 from telecam.export import ACTION_NAMES, STATE_NAMES, TASK_TEXT, export_lerobot, load_records
 from telecam.geometry.spherical import directions_to_spherical
 from telecam.operators import generate
+from tests.export.lerobot_python import needs_lerobot, run_lerobot
 
 N = 50
 INFO_KEYS = {  # lerobot v0.4.4 datasets/utils.py: create_empty_dataset_info, then save_episode's totals
@@ -178,14 +175,11 @@ def test_refusals_are_one_line_and_keep_what_is_there(tmp_path, records, capsys)
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no half-written folder
 
 
-@pytest.mark.skipif(
-    not os.environ.get("TELECAM_LEROBOT_PYTHON"),
-    reason="no Python with lerobot 0.4.x (it pins torch < 2.11): bash scripts/lerobot-env makes one, "
-    "TELECAM_LEROBOT_PYTHON=.venv-lerobot/bin/python runs this",
-)
+@needs_lerobot
 def test_lerobot_loads_the_export(exported, records, tmp_path) -> None:  # pragma: no cover - needs lerobot
     out, _ = exported
-    script = textwrap.dedent(f"""
+    got = run_lerobot(
+        f"""
         import json
         from lerobot.datasets.lerobot_dataset import LeRobotDataset
         ds = LeRobotDataset("telecam/export", root={str(out)!r})
@@ -194,12 +188,9 @@ def test_lerobot_loads_the_export(exported, records, tmp_path) -> None:  # pragm
         print(json.dumps({{"episodes": ds.num_episodes, "frames": ds.num_frames, "fps": ds.fps, "lengths": lengths,
                           "state": last["observation.state"].tolist(), "task": last["task"],
                           "episode": int(last["episode_index"]), "stats": list(ds.meta.stats)}}))
-    """)
-    python = Path(os.environ["TELECAM_LEROBOT_PYTHON"])
-    env = {**os.environ, "HF_HUB_OFFLINE": "1", "HF_HOME": str(tmp_path / "hf")}
-    done = subprocess.run([str(python), "-c", script], capture_output=True, text=True, timeout=300, env=env)
-    assert done.returncode == 0, done.stderr[-2000:]
-    got = json.loads(done.stdout.strip().splitlines()[-1])
+    """,
+        tmp_path,
+    )
     assert (got["episodes"], got["fps"]) == (N, 10)
     assert got["lengths"] == [len(s.trajectory) for s in records] and got["frames"] == sum(got["lengths"])
     last = records[-1]

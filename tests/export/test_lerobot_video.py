@@ -16,6 +16,7 @@ from telecam.data.jsonl import read_sequences
 from telecam.data.sqlite import SequenceStore
 from telecam.data.video import COMMAND_NAMES, recorded_video
 from telecam.export.video import IMAGE_KEY, VIDEO_PATH
+from tests.export.lerobot_python import needs_lerobot, run_lerobot
 from tests.station.station_helpers import record_attempts
 
 N = 50
@@ -95,3 +96,40 @@ def test_a_record_without_video_exports_the_rows_as_before(recorded, capsys) -> 
     info = json.loads((out / "meta/info.json").read_text())
     assert info["video_path"] is None and IMAGE_KEY not in info["features"]
     assert info["total_frames"] == sum(len(r.trajectory) for r in records)
+
+
+@needs_lerobot
+def test_lerobot_decodes_each_episodes_frames(recorded, tmp_path) -> None:  # pragma: no cover - needs lerobot
+    """LeRobot's own loader (its "pyav" backend: scripts/lerobot-env) finds, for the first, a middle and the
+    last frame of every episode, the frame the export wrote there, and that is the picture the operator saw."""
+    tmp, _, shown = recorded
+    out = tmp_path / "ds"
+    assert main(["export", "--db", str(tmp / "s.db"), "--format", "lerobot", "--out", str(out)]) == 0
+    counts = [len(f) for f in shown]
+    starts = np.cumsum([0, *counts[:-1]])
+    picks = sorted({int(s + j) for s, n in zip(starts, counts, strict=True) for j in (0, n // 2, n - 1)})
+    frames = tmp_path / "frames.npy"
+    got = run_lerobot(
+        f"""
+        import json
+        import numpy as np
+        from lerobot.datasets.lerobot_dataset import LeRobotDataset
+        ds = LeRobotDataset("telecam/export", root={str(out)!r}, video_backend="pyav")
+        items = [ds[i] for i in {picks!r}]
+        pictures = [(it[{IMAGE_KEY!r}].permute(1, 2, 0).numpy() * 255).round().astype(np.uint8) for it in items]
+        np.save({str(frames)!r}, np.stack(pictures))
+        print(json.dumps({{"episodes": ds.num_episodes, "frames": ds.num_frames, "fps": ds.fps,
+                          "episode": [int(it["episode_index"]) for it in items],
+                          "frame": [int(it["frame_index"]) for it in items]}}))
+    """,
+        tmp_path,
+    )
+    assert (got["episodes"], got["frames"], got["fps"]) == (N, sum(counts), 30)
+    episode = np.searchsorted(starts, picks, side="right") - 1
+    assert got["episode"] == episode.tolist() and got["frame"] == (np.asarray(picks) - starts[episode]).tolist()
+    with av.open(str(out / VIDEO_PATH.format(video_key=IMAGE_KEY, chunk_index=0, file_index=0))) as c:
+        written = [f.to_ndarray(format="rgb24") for f in c.decode(video=0)]
+    loaded = np.load(frames)
+    assert all(np.array_equal(loaded[k], written[i]) for k, i in enumerate(picks))  # the very frame, not a neighbour
+    originals = [simplejpeg.decode_jpeg(j, colorspace="RGB") for f in shown for _, j in f]
+    assert max(np.abs(loaded[k].astype(int) - originals[i].astype(int)).mean() for k, i in enumerate(picks)) < 6.0

@@ -111,9 +111,12 @@ def summary(values: list[float]) -> dict[str, float]:
 def _measure(page: Any, s: BenchSettings) -> dict[str, Any]:
     page.wait_for_function("window.telecam && window.telecam.frames > 5", timeout=60_000)
     time.sleep(s.warmup_s)
-    f0, t0 = page.evaluate("[window.telecam.frames, performance.now()]")
+    # frames counted between two drawn frames, each at the time it was drawn: a count between two
+    # arbitrary moments is off by up to a frame at each end (+-0.1 frames/s over 20 s at 30)
+    last = "[window.telecam.frames, window.telecam.lastFrame.at]"
+    f0, t0 = page.evaluate(last)
     time.sleep(s.seconds)
-    f1, t1 = page.evaluate("[window.telecam.frames, performance.now()]")
+    f1, t1 = page.evaluate(last)
     counted_s = (t1 - t0) / 1e3
     fps = (f1 - f0) / counted_s
     k = min(int(f1 - f0), 500)
@@ -206,7 +209,7 @@ def format_result(r: dict[str, Any]) -> str:
     s, d, sh, st = r["settings"], r["delay_drawn_ms"], r["delay_shown_ms"], r["station"]
     t = st.get("timing_ms") or {}
     return "\n".join([
-        f"stream {s['width']}x{s['height']} at {s['fps']:g} fps asked: {r['fps_received']:.1f} frames/s received "
+        f"stream {s['width']}x{s['height']} at {s['fps']:g} fps asked: {r['fps_received']:.2f} frames/s received "
         f"by the tab ({r['frames_counted']} frames in {r['seconds_counted']:.2f} s)",
         f"input-to-frame delay over {d['n']} key presses: drawn p50 {d['p50']:.1f} ms, p95 {d['p95']:.1f} ms, "
         f"max {d['max']:.1f} ms; shown p50 {sh['p50']:.1f} ms, p95 {sh['p95']:.1f} ms",
