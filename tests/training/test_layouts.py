@@ -36,11 +36,13 @@ def test_the_choice_sees_only_the_given_sequences_and_keeps_the_lower_held_out_e
     sequences: list, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     sets = [(c, TrainingSet.build(sequences, c, along=2)) for c in layout_options(SMALL)]  # derived requests too
+    assert all(bool(d.derived.any()) for _, d in sets)
     origins = np.flatnonzero(np.arange(100) % 5)  # a cv fold's training part: the others are its test fold
     trained_on: list[set[int]] = []
 
     def spy(data: TrainingSet, *args: object, **kwargs: object):  # type: ignore[no-untyped-def]
         trained_on.append(set(data.origin.tolist()))
+        assert not data.derived.any()  # the choice trains on the recorded requests alone
         return train_model(data, *args, **kwargs)  # type: ignore[arg-type]
 
     monkeypatch.setattr(layouts, "train_model", spy)
@@ -89,6 +91,7 @@ def test_an_unknown_way_of_choosing_is_refused() -> None:
 
 
 def test_in_cv_the_choice_never_sees_the_test_fold(sequences: list, monkeypatch: pytest.MonkeyPatch) -> None:
+    from telecam.training import cv
     from telecam.training.cv import cross_validate, fold_indices
 
     trained_on: list[set[int]] = []
@@ -98,12 +101,41 @@ def test_in_cv_the_choice_never_sees_the_test_fold(sequences: list, monkeypatch:
         return train_model(data, *args, **kwargs)  # type: ignore[arg-type]
 
     monkeypatch.setattr(layouts, "train_model", spy)
+    monkeypatch.setattr(cv, "train_model", spy)
+    monkeypatch.setattr(layouts, "CHOICE_SHARE", 0.3)  # 15 of a fold's 50 held out: enough to choose in each
     result = cross_validate(sequences, folds=2, variants=["contrastive-2s"], model_config=SMALL,
                             train_config=replace(FAST, along=2))  # fmt: skip
     tests = [set(f.tolist()) for f in fold_indices(len(sequences), 2, 0)]
-    assert len(trained_on) >= 2 and 0 <= result["contrastive-2s"]["world_folds"] <= 2
+    assert len(trained_on) == 2 * 2 + 2 and 0 <= result["contrastive-2s"]["world_folds"] <= 2
     for seen in trained_on:  # every model (the choice's and the kept one) trained inside one fold's training part
         assert any(not seen & test for test in tests)
+
+
+def test_in_cv_one_choice_per_fold_serves_every_row(sequences: list, monkeypatch: pytest.MonkeyPatch) -> None:
+    from telecam.training import cv
+
+    chosen: list[str] = []
+    calls = {"choice": 0, "row": 0}
+
+    def choose(*args: object, **kwargs: object):  # type: ignore[no-untyped-def]
+        calls["choice"] += 1
+        choice = LayoutChoice(layout_options(SMALL)[len(chosen) % 2])  # world in the second fold only
+        chosen.append(choice.name)
+        return choice, None
+
+    def count(*args: object, **kwargs: object):  # type: ignore[no-untyped-def]
+        calls["row"] += 1
+        return train_model(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(cv, "choose_layout", choose)
+    monkeypatch.setattr(cv, "train_model", count)
+    rows = ["contrastive-2s", "contrastive-0s", "regression", "paper"]
+    result = cv.cross_validate(sequences, folds=2, variants=rows, model_config=SMALL, train_config=FAST)
+    assert calls == {"choice": 2, "row": 2 * 4} and chosen == ["default", "world"]  # a choice per fold, not per row
+    assert [result[r]["world_folds"] for r in rows] == [1, 1, 1, 0]  # the paper's inputs have no world features
+    off = cv.cross_validate(sequences, folds=2, variants=rows[:1], model_config=SMALL,
+                            train_config=replace(FAST, choose_layout=False))  # fmt: skip
+    assert calls["choice"] == 2 and off["contrastive-2s"]["world_folds"] == 0  # no choice asked, none made
 
 
 def test_only_the_default_layout_is_chosen_for_and_only_the_eligible_are_held_out(
@@ -132,3 +164,15 @@ def test_a_warm_start_in_another_layout_is_refused(sequences: list) -> None:
     world = build_network(layout_options(SMALL)[1])
     with pytest.raises(ConfigError, match="warm start's layout \\(world\\) is not the one given \\(default\\)"):
         fit(sequences[:20], SMALL, FAST, init=world)
+
+
+def test_in_worker_processes_the_folds_choose_as_in_one(sequences: list) -> None:
+    from telecam.training.cv import cross_validate
+
+    rows = ["contrastive-2s", "contrastive-0s"]
+    tcfg = replace(FAST, along=2)
+    one = cross_validate(sequences, folds=2, variants=rows, model_config=SMALL, train_config=tcfg)
+    two = cross_validate(sequences, folds=2, variants=rows, model_config=SMALL, train_config=tcfg, jobs=2)
+    assert [two[r]["world_folds"] for r in rows] == [one[r]["world_folds"] for r in rows]
+    assert one["contrastive-2s"]["world_folds"] == one["contrastive-0s"]["world_folds"]  # one choice per fold
+    assert all(two[r]["n"] == one[r]["n"] for r in rows)

@@ -110,7 +110,7 @@ def ensure_default_model(
         return target
     r = {**DEFAULT_RECIPE, **(recipe or {})}
     # the default model's operator is the project's own `steady` style, whose layout is known (no
-    # world features, docs/model.md): no choice to make (which would take 2.7 times the training)
+    # world features, docs/model.md): no choice to make (two more trainings on the recorded requests)
     overrides = {"choose_layout": False, **_train_overrides(extra_train_args)}
     tcfg = TrainConfig(seed=int(str(r["seed"])), progress=False, **overrides)
     device = str(resolve_device(tcfg.device))

@@ -5,6 +5,10 @@ flights (:mod:`telecam.training.augment`), with model selection on a held-out sh
 where the training settings ask for it (:mod:`telecam.training.selection`), after the input
 layout was chosen on a held-out share of them (:mod:`telecam.training.layouts`); the test fold,
 its recorded requests alone, never takes part in training or in either choice.
+
+The layout is the operator's (whether they choose views fixed in the world), not a row's, so it
+is chosen once per fold, by :data:`CHOOSER` (the product's model), and every row that has a choice
+(all but ``paper``) trains in it: one choice per fold instead of one per row and fold.
 """
 
 from __future__ import annotations
@@ -22,10 +26,13 @@ from telecam.model.config import VARIANTS, ModelConfig
 from telecam.training.config import ROWS, TrainConfig
 from telecam.training.dataset import TrainingSet
 from telecam.training.evaluate import evaluate_network, summarize
-from telecam.training.layouts import layout_name, layout_options, train_chosen
-from telecam.training.loop import EpochRecord
+from telecam.training.layouts import choose_layout, layout_name, layout_options
+from telecam.training.loop import EpochRecord, train_model
 
-__all__ = ["ROWS", "cross_validate", "fold_indices", "row_config"]
+__all__ = ["CHOOSER", "ROWS", "cross_validate", "fold_indices", "row_config"]
+
+CHOOSER = "contrastive-2s"
+"""The row whose model chooses each fold's layout for every row (:mod:`telecam.training.layouts`)."""
 
 
 def fold_indices(n: int, folds: int, seed: int) -> list[np.ndarray]:
@@ -60,6 +67,9 @@ class _Folds:
         tcfg: TrainConfig,
     ):  # fmt: skip
         self.configs = configs
+        choosing = [c for c in configs.values() if len(self._options(c, tcfg)) > 1]
+        self.chooser = replace(choosing[0], variant=CHOOSER) if choosing else None
+        # the model that chooses every fold's layout (None: no row has a choice)
         self.built: dict[tuple[str, tuple[str, ...]], TrainingSet] = {}  # the inputs do not depend on the variant
         for cfg in configs.values():
             for option in self._options(cfg, tcfg):
@@ -73,14 +83,26 @@ class _Folds:
     def _options(cfg: ModelConfig, tcfg: TrainConfig) -> tuple[ModelConfig, ...]:
         return layout_options(cfg) if tcfg.choose_layout else (cfg,)
 
-    def run(self, k: int, row: str, tcfg: TrainConfig) -> _FoldResult:
-        """Fold ``k``'s test errors (degrees), the epoch kept, the training curve and the layout, for ``row``."""
+    def _train_origins(self, k: int) -> np.ndarray:
+        return np.setdiff1d(np.arange(self.n), self.splits[k])
+
+    def choose(self, k: int, tcfg: TrainConfig) -> str:
+        """Fold ``k``'s layout, chosen by :data:`CHOOSER` on the fold's training part alone (``""``: no choice)."""
+        if self.chooser is None:
+            return ""
         tcfg = replace(tcfg, seed=tcfg.seed + k)
-        train_origins = np.setdiff1d(np.arange(self.n), self.splits[k])
-        sets = [(c, self.built[(c.features, c.ablate)]) for c in self._options(self.configs[row], tcfg)]
-        result, choice = train_chosen(sets, train_origins, tcfg)  # the training part alone, and the requests along
-        cfg = choice.config
-        test = self.built[(cfg.features, cfg.ablate)].from_origins(self.splits[k], derived=False)
+        sets = [(c, self.built[(c.features, c.ablate)]) for c in self._options(self.chooser, tcfg)]
+        return choose_layout(sets, self._train_origins(k), tcfg)[0].name
+
+    def run(self, k: int, row: str, tcfg: TrainConfig, layout: str) -> _FoldResult:
+        """Fold ``k``'s test errors (degrees), the epoch kept, the training curve and the layout, for
+        ``row`` trained in ``layout`` (:func:`~telecam.training.layouts.layout_name`) where it has the choice."""
+        tcfg = replace(tcfg, seed=tcfg.seed + k)
+        options = self._options(self.configs[row], tcfg)
+        cfg = next((c for c in options if layout_name(c) == layout), options[0])
+        data = self.built[(cfg.features, cfg.ablate)]
+        result = train_model(data.from_origins(self._train_origins(k)), cfg, tcfg)  # the requests along too
+        test = data.from_origins(self.splits[k], derived=False)
         errors = evaluate_network(result.network, cfg, test, result.precision)
         return errors, result.best_epoch, result.curve, layout_name(cfg)
 
@@ -96,10 +118,20 @@ def _start_worker(sequences: list[ControlSequence], configs: dict[str, ModelConf
     _WORKER = (_Folds(sequences, configs, splits, tcfg), tcfg)
 
 
-def _work(job: tuple[int, str]) -> _FoldResult:
+def _worker() -> tuple[_Folds, TrainConfig]:
     if _WORKER is None:  # pragma: no cover - the pool's initializer always ran
         raise RuntimeError("cv worker used before it was started")
-    return _WORKER[0].run(*job, _WORKER[1])
+    return _WORKER
+
+
+def _choose(k: int) -> str:
+    plan, tcfg = _worker()
+    return plan.choose(k, tcfg)
+
+
+def _work(job: tuple[int, str, str]) -> _FoldResult:
+    plan, tcfg = _worker()
+    return plan.run(*job[:2], tcfg, job[2])
 
 
 def cross_validate(
@@ -132,13 +164,19 @@ def cross_validate(
     tcfg = train_config or TrainConfig(seed=seed)
     configs = {v: row_config(base, v) for v in variants}
     splits = fold_indices(len(sequences), folds, seed)
+    choosing = tcfg.choose_layout and any(len(layout_options(c)) > 1 for c in configs.values())
+    chosen = [""] * folds
     jobs_list = [(k, v) for k in range(folds) for v in variants]
-    bar = tqdm(total=len(jobs_list), desc="cv", unit="model", disable=(not progress) or None, leave=False)
+    bar = tqdm(total=len(jobs_list) + (folds if choosing else 0), desc="cv", unit="model",
+               disable=(not progress) or None, leave=False)  # fmt: skip
     results: list[_FoldResult] = []
     if jobs == 1:
         plan = _Folds(sequences, configs, splits, tcfg)
+        for k in range(folds) if choosing else ():
+            chosen[k] = plan.choose(k, tcfg)
+            bar.update()
         for k, v in jobs_list:
-            results.append(plan.run(k, v, tcfg))
+            results.append(plan.run(k, v, tcfg, chosen[k]))
             bar.update()
     else:
         import multiprocessing
@@ -147,7 +185,10 @@ def cross_validate(
         init = (list(sequences), configs, splits, tcfg, threads)
         ctx = multiprocessing.get_context("spawn")
         with ctx.Pool(min(jobs, len(jobs_list)), initializer=_start_worker, initargs=init) as pool:
-            for r in pool.imap(_work, jobs_list):
+            for k, name in enumerate(pool.imap(_choose, range(folds) if choosing else ())):
+                chosen[k] = name
+                bar.update()
+            for r in pool.imap(_work, [(k, v, chosen[k]) for k, v in jobs_list]):
                 results.append(r)
                 bar.update()
             pool.close()  # let the workers exit on their own (terminate() leaks their semaphores)

@@ -7,12 +7,14 @@ chooses views fixed in the world (the frozen family ``anchored``, the tuning fam
 chooses in the target's and the gripper's frames they cost 1-2 deg (docs/model.md). So no fixed
 default suits every operator, and the choice is made the way the epoch is chosen
 (:mod:`telecam.training.selection`): each option is trained on all but a stratified
-:data:`CHOICE_SHARE` of the training sequences, every candidate of the held-out recorded
-requests is scored, and the option with the lower held-out mean angle error is kept (the
-paired t-statistic of the difference, :func:`paired_t`, is recorded beside it: how sure the
-choice is); the chosen layout is then trained on every sequence (:func:`fit`). The test fold of a
-cross-validation never takes part (:func:`telecam.training.cv.cross_validate` calls
-:func:`choose_layout` on each fold's training part).
+:data:`CHOICE_SHARE` of the training sequences (their recorded requests alone, without the
+requests along the flights: a seventh of the work, for the same choice; docs/model.md), every
+candidate of the held-out recorded requests is scored, and the option with the lower held-out
+mean angle error is kept (the paired t-statistic of the difference, :func:`paired_t`, is
+recorded beside it: how sure the choice is); the chosen layout is then trained on every sequence
+(:func:`fit`). The test fold of a cross-validation never takes part
+(:func:`telecam.training.cv.cross_validate` calls :func:`choose_layout` on each fold's training
+part, once for every row).
 """
 
 from __future__ import annotations
@@ -147,8 +149,10 @@ def choose_layout(
     using the recorded sequences ``origins`` ``(K,)`` (indices into those sequences) alone; also
     the chosen option's model trained on the rest (``None`` where nothing was chosen).
 
-    Each option trains on all but :data:`CHOICE_SHARE` of them (with the requests along their
-    flights) and is scored on the held-out recorded requests; the lower mean error wins, the first
+    Each option trains on the recorded requests of all but :data:`CHOICE_SHARE` of them (not the
+    requests along their flights: on five tuning families that made the same choice as training
+    with them in 23 of 24 folds, the other a 0.3 deg near-tie, at a seventh of the cost) and is
+    scored on the held-out recorded requests; the lower mean error wins, the first
     option on a tie (or where nothing succeeded among the held-out ones). A rule that kept the
     first unless another won by a paired t of 2 was measured and not taken: it kept the default
     in 2 of 5 folds of the tuning family ``courier`` (t 1.0 and 2.0) whose test errors were
@@ -167,7 +171,7 @@ def choose_layout(
     train_origins = np.setdiff1d(np.asarray(origins), held_origins.numpy())
     scores, results, errors = [], [], []
     for cfg, data in sets:
-        results.append(train_model(data.from_origins(train_origins), cfg, config))
+        results.append(train_model(data.from_origins(train_origins, derived=False), cfg, config))
         e = evaluate_network(results[-1].network, cfg, data.from_origins(held_origins, derived=False))
         errors.append(e)
         mean = float(e.mean()) if len(e) else float("inf")
