@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -142,6 +143,7 @@ def test_cv_table_shows_the_operators_ceiling(data: Path, capsys: pytest.Capture
     oracle = ceiling(read_sequences(data).sequences)
     assert f"{oracle['mean_deg']:.1f} ({oracle['sd_deg']:.1f})" in lines[2]
     assert lines[1].split()[-1] == lines[2].split()[-1] == str(oracle["n"])  # the same sequences
+    assert re.search(r"world features chosen in [0-2] of 2 folds \(by contrastive-2s, for regression\)\)$", lines[-1])
 
 
 def test_evaluate_shows_the_ceiling_for_simulated_records(

@@ -6,6 +6,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+import torch
 
 from telecam.errors import ConfigError, UnknownChoiceError
 from telecam.model.config import ModelConfig
@@ -102,13 +103,15 @@ def test_in_cv_the_choice_never_sees_the_test_fold(sequences: list, monkeypatch:
 
     monkeypatch.setattr(layouts, "train_model", spy)
     monkeypatch.setattr(cv, "train_model", spy)
-    monkeypatch.setattr(layouts, "CHOICE_SHARE", 0.3)  # 15 of a fold's 50 held out: enough to choose in each
-    result = cross_validate(sequences, folds=2, variants=["contrastive-2s"], model_config=SMALL,
+    monkeypatch.setattr(layouts, "CHOICE_SHARE", 0.3)  # 20 of a fold's 66 held out: enough to choose in each
+    result = cross_validate(sequences, folds=3, variants=["contrastive-2s"], model_config=SMALL,
                             train_config=replace(FAST, along=2))  # fmt: skip
-    tests = [set(f.tolist()) for f in fold_indices(len(sequences), 2, 0)]
-    assert len(trained_on) == 2 * 2 + 2 and 0 <= result["contrastive-2s"]["world_folds"] <= 2
-    for seen in trained_on:  # every model (the choice's and the kept one) trained inside one fold's training part
-        assert any(not seen & test for test in tests)
+    tests = [set(f.tolist()) for f in fold_indices(len(sequences), 3, 0)]
+    assert len(trained_on) == 3 * 2 + 3 and 0 <= result["contrastive-2s"]["world_folds"] <= 3
+    # in order: each fold's two trainings for the choice, then each fold's row
+    owners = [0, 0, 1, 1, 2, 2, 0, 1, 2]
+    for seen, k in zip(trained_on, owners, strict=True):
+        assert not seen & tests[k] and len(seen) > len(sequences) // 3  # inside fold k's training part
 
 
 def test_in_cv_one_choice_per_fold_serves_every_row(sequences: list, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -166,13 +169,17 @@ def test_a_warm_start_in_another_layout_is_refused(sequences: list) -> None:
         fit(sequences[:20], SMALL, FAST, init=world)
 
 
-def test_in_worker_processes_the_folds_choose_as_in_one(sequences: list) -> None:
-    from telecam.training.cv import cross_validate
+def test_a_worker_trains_each_row_in_the_layout_it_is_given(sequences: list) -> None:
+    """What a worker process does with a fold's choice (the pool's workers run this same code)."""
+    from telecam.training import cv
 
-    rows = ["contrastive-2s", "contrastive-0s"]
-    tcfg = replace(FAST, along=2)
-    one = cross_validate(sequences, folds=2, variants=rows, model_config=SMALL, train_config=tcfg)
-    two = cross_validate(sequences, folds=2, variants=rows, model_config=SMALL, train_config=tcfg, jobs=2)
-    assert [two[r]["world_folds"] for r in rows] == [one[r]["world_folds"] for r in rows]
-    assert one["contrastive-2s"]["world_folds"] == one["contrastive-0s"]["world_folds"]  # one choice per fold
-    assert all(two[r]["n"] == one[r]["n"] for r in rows)
+    configs = {r: cv.row_config(SMALL, r) for r in ("contrastive-0s", "paper")}
+    threads = torch.get_num_threads()
+    cv._start_worker(sequences, configs, cv.fold_indices(len(sequences), 2, 0), FAST, threads)
+    try:
+        assert cv._work((0, "contrastive-0s", "world"))[3] == "world"
+        assert cv._work((0, "contrastive-0s", "default"))[3] == "default"
+        assert cv._work((1, "paper", "world"))[3] == "default"  # the paper's inputs have no world features
+        assert cv._choose(0) in ("default", "world")
+    finally:
+        cv._WORKER = None

@@ -111,13 +111,15 @@ def summary(values: list[float]) -> dict[str, float]:
 def _measure(page: Any, s: BenchSettings) -> dict[str, Any]:
     page.wait_for_function("window.telecam && window.telecam.frames > 5", timeout=60_000)
     time.sleep(s.warmup_s)
-    # frames counted between two drawn frames, each at the time it was drawn: a count between two
-    # arbitrary moments is off by up to a frame at each end (+-0.1 frames/s over 20 s at 30)
-    last = "[window.telecam.frames, window.telecam.lastFrame.at]"
-    f0, t0 = page.evaluate(last)
+    # the frames drawn between two drawn frames, over the station's clock between their making (a
+    # count between two arbitrary moments is off by up to a frame in all, 0.05 frames/s over 20 s
+    # at 30, and the page's decode adds a few ms of jitter at each end); beside it the frames the
+    # station made in that span, and how old the last frame was at the end (a stall there shows)
+    last = "[window.telecam.frames, window.telecam.lastFrame, performance.now()]"
+    f0, first, _ = page.evaluate(last)
     time.sleep(s.seconds)
-    f1, t1 = page.evaluate(last)
-    counted_s = (t1 - t0) / 1e3
+    f1, final, end = page.evaluate(last)
+    counted_s = (final["stamp"] - first["stamp"]) / 1e3
     fps = (f1 - f0) / counted_s
     k = min(int(f1 - f0), 500)
     transit, decode = page.evaluate(f"[window.telecam.transit.slice(-{k}), window.telecam.decode.slice(-{k})]")
@@ -140,7 +142,8 @@ def _measure(page: Any, s: BenchSettings) -> dict[str, Any]:
         page.keyboard.up(key)
         time.sleep(0.12)
     page.keyboard.up("Shift")
-    return {"fps_received": round(fps, 2), "frames_counted": int(f1 - f0), "seconds_counted": round(counted_s, 2),
+    return {"fps_received": round(fps, 2), "frames_counted": int(f1 - f0), "seconds_counted": round(counted_s, 3),
+            "frames_made": int(final["frame"] - first["frame"]), "last_frame_age_ms": round(end - final["at"], 1),
             "delay_drawn_ms": summary(drawn), "delay_shown_ms": summary(shown),
             "frame_transit_ms": summary(transit), "frame_decode_ms": summary(decode)}  # fmt: skip
 
@@ -210,7 +213,8 @@ def format_result(r: dict[str, Any]) -> str:
     t = st.get("timing_ms") or {}
     return "\n".join([
         f"stream {s['width']}x{s['height']} at {s['fps']:g} fps asked: {r['fps_received']:.2f} frames/s received "
-        f"by the tab ({r['frames_counted']} frames in {r['seconds_counted']:.2f} s)",
+        f"by the tab ({r['frames_counted']} frames drawn of {r['frames_made']} made in {r['seconds_counted']:.3f} s "
+        f"of the station's clock, between two drawn frames; the last {r['last_frame_age_ms']:.0f} ms old at the end)",
         f"input-to-frame delay over {d['n']} key presses: drawn p50 {d['p50']:.1f} ms, p95 {d['p95']:.1f} ms, "
         f"max {d['max']:.1f} ms; shown p50 {sh['p50']:.1f} ms, p95 {sh['p95']:.1f} ms",
         f"per frame: station -> page p50 {r['frame_transit_ms']['p50']:.1f} ms, arrival -> drawn p50 "

@@ -8,7 +8,8 @@ chooses in the target's and the gripper's frames they cost 1-2 deg (docs/model.m
 default suits every operator, and the choice is made the way the epoch is chosen
 (:mod:`telecam.training.selection`): each option is trained on all but a stratified
 :data:`CHOICE_SHARE` of the training sequences (their recorded requests alone, without the
-requests along the flights: a seventh of the work, for the same choice; docs/model.md), every
+requests along the flights: a seventh of the work, and the same choice in 24 of 25 folds of the
+tuning families; docs/model.md), every
 candidate of the held-out recorded requests is scored, and the option with the lower held-out
 mean angle error is kept (the paired t-statistic of the difference, :func:`paired_t`, is
 recorded beside it: how sure the choice is); the chosen layout is then trained on every sequence
@@ -151,7 +152,7 @@ def choose_layout(
 
     Each option trains on the recorded requests of all but :data:`CHOICE_SHARE` of them (not the
     requests along their flights: on five tuning families that made the same choice as training
-    with them in 23 of 24 folds, the other a 0.3 deg near-tie, at a seventh of the cost) and is
+    with them in 24 of 25 folds, the other a near-tie, at a seventh of the cost) and is
     scored on the held-out recorded requests; the lower mean error wins, the first
     option on a tie (or where nothing succeeded among the held-out ones). A rule that kept the
     first unless another won by a paired t of 2 was measured and not taken: it kept the default

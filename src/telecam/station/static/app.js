@@ -102,7 +102,8 @@
     const frame = view.getUint32(4, true);
     const seq = view.getUint32(8, true);
     const masked = (view.getUint32(12, true) & 1) === 1;
-    push(T.transit, performance.timeOrigin + received - view.getFloat64(16, true));  // station -> page, ms
+    const stamp = view.getFloat64(16, true);  // when the station made the frame, ms since the epoch
+    push(T.transit, performance.timeOrigin + received - stamp);  // station -> page, ms
     const bitmap = await createImageBitmap(new Blob([new Uint8Array(buf, HEADER_BYTES)], { type: "image/jpeg" }));
     if (canvas.width !== bitmap.width || canvas.height !== bitmap.height) {
       canvas.width = bitmap.width; canvas.height = bitmap.height;
@@ -113,7 +114,7 @@
     push(T.decode, now - received);  // arrival -> drawn, ms (includes waiting for a decode under way)
     send({ type: "ack", frame });
     T.frames += 1;
-    T.lastFrame = { frame, seq, masked, at: now };
+    T.lastFrame = { frame, seq, masked, at: now, stamp };
     const reached = [];
     for (const [s, t] of pending) if (s <= seq) { reached.push(now - t); pending.delete(s); }
     if (reached.length) {
