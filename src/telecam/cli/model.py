@@ -211,12 +211,11 @@ def cmd_cv(args: argparse.Namespace) -> int:
         return 0
     print(_table_with_ceiling(result, seqs))
     epochs = ", ".join(f"{k} {v['best_epoch_mean']:.1f}" for k, v in result.items())
-    from telecam.training.cv import CHOOSER, row_config
-    from telecam.training.layouts import layout_options
+    from telecam.training.cv import CHOOSER, row_config, rows_with_choice
 
-    choosing = [k for k in result if len(layout_options(row_config(model_config(args), k))) > 1]
+    choosing = rows_with_choice({k: row_config(model_config(args), k) for k in result}, tcfg)
     layouts = ""
-    if tcfg.choose_layout and choosing:  # one choice per fold, the same for every row that has one
+    if choosing:  # one choice per fold, the same for every row that has one
         world = result[choosing[0]]["world_folds"]
         layouts = f"; world features chosen in {world} of {args.folds} folds (by {CHOOSER}, for {', '.join(choosing)})"
     print(f"({args.folds} folds in {seconds:.1f} s; mean epoch kept: {epochs}{layouts})")

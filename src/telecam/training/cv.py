@@ -29,7 +29,7 @@ from telecam.training.evaluate import evaluate_network, summarize
 from telecam.training.layouts import choose_layout, layout_name, layout_options
 from telecam.training.loop import EpochRecord, train_model
 
-__all__ = ["CHOOSER", "ROWS", "cross_validate", "fold_indices", "row_config"]
+__all__ = ["CHOOSER", "ROWS", "cross_validate", "fold_indices", "row_config", "rows_with_choice"]
 
 CHOOSER = "contrastive-2s"
 """The row whose model chooses each fold's layout for every row (:mod:`telecam.training.layouts`)."""
@@ -59,6 +59,16 @@ def row_config(base: ModelConfig, row: str) -> ModelConfig:
     return replace(base, variant=row)
 
 
+def rows_with_choice(configs: dict[str, ModelConfig], tcfg: TrainConfig) -> list[str]:
+    """The rows of ``configs`` (row name -> model config) whose layout each fold chooses: those with
+    more than one :func:`~telecam.training.layouts.layout_options`; none without ``tcfg.choose_layout``.
+
+    >>> rows_with_choice({r: row_config(ModelConfig(), r) for r in ("regression", "paper")}, TrainConfig())
+    ['regression']
+    """
+    return [r for r, c in configs.items() if tcfg.choose_layout and len(layout_options(c)) > 1]
+
+
 class _Folds:
     """The inputs of every row and the folds, built once (in each worker process too)."""
 
@@ -67,9 +77,9 @@ class _Folds:
         tcfg: TrainConfig,
     ):  # fmt: skip
         self.configs = configs
-        choosing = [c for c in configs.values() if len(self._options(c, tcfg)) > 1]
-        self.chooser = replace(choosing[0], variant=CHOOSER) if choosing else None
+        choosing = rows_with_choice(configs, tcfg)
         # the model that chooses every fold's layout (None: no row has a choice)
+        self.chooser = replace(configs[choosing[0]], variant=CHOOSER) if choosing else None
         self.built: dict[tuple[str, tuple[str, ...]], TrainingSet] = {}  # the inputs do not depend on the variant
         for cfg in configs.values():
             for option in self._options(cfg, tcfg):
@@ -164,7 +174,7 @@ def cross_validate(
     tcfg = train_config or TrainConfig(seed=seed)
     configs = {v: row_config(base, v) for v in variants}
     splits = fold_indices(len(sequences), folds, seed)
-    choosing = tcfg.choose_layout and any(len(layout_options(c)) > 1 for c in configs.values())
+    choosing = bool(rows_with_choice(configs, tcfg))
     chosen = [""] * folds
     jobs_list = [(k, v) for k in range(folds) for v in variants]
     bar = tqdm(total=len(jobs_list) + (folds if choosing else 0), desc="cv", unit="model",
